@@ -1,0 +1,43 @@
+# The user interface of the harness (DESIGN.md section 2).
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+PIP := $(VENV)/bin/pip
+TORCH_VERSION ?= 2.13.0
+# Where pip finds CPU-only torch wheels on Linux; PyPI's default Linux wheel is the CUDA build.
+TORCH_CPU_INDEX ?= https://download.pytorch.org/whl/cpu
+
+ALGO ?= mave
+ENV ?= Hopper-v5
+SEED ?= 0
+PROFILE ?= paper
+STEPS ?=
+SET ?=
+RESULTS ?= results
+
+.PHONY: install test test-fast run
+
+install: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	@if nvidia-smi -L >/dev/null 2>&1 || [ "$$(uname -s)" = Darwin ]; then \
+		echo "installing torch $(TORCH_VERSION) (default build: GPU found, or macOS)"; \
+		$(PIP) install "torch==$(TORCH_VERSION)"; \
+	else \
+		echo "installing torch $(TORCH_VERSION)+cpu (no GPU found)"; \
+		$(PIP) install "torch==$(TORCH_VERSION)+cpu" --extra-index-url $(TORCH_CPU_INDEX); \
+	fi
+	$(PIP) install -e ".[dev]"
+	@touch $@
+
+test: install
+	$(PY) -m pytest -n 2 -q
+
+test-fast: install
+	$(PY) -m pytest -n 2 -q -m "not slow"
+
+run: install
+	@$(VENV)/bin/mave run --algo "$(ALGO)" --env "$(ENV)" --seed "$(SEED)" --profile "$(PROFILE)" \
+		$(if $(STEPS),--steps "$(STEPS)") $(foreach s,$(SET),--set "$(s)") --results "$(RESULTS)"

@@ -1,0 +1,1 @@
+"""Baselines built on the shared core in `mave/`."""

@@ -1,0 +1,200 @@
+"""The shared actor-critic core and MAVE (Algorithm 1, lines 10-14).
+
+`ActorCritic.update` runs one iteration in the paper's order: critic (line 10), actor (line 11),
+whatever model the algorithm learns (lines 12-13), target critics (line 14). An algorithm
+changes only the pieces it differs in: `critic_terms` (prediction and target of its critic
+loss), `policy_loss`, `update_model`.
+"""
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import torch
+
+from . import losses
+from .buffer import Batch
+from .config import Config
+from .nets import GaussianPolicy, RewardModel, TransitionModel, TwinCritic
+
+
+class ActorCritic:
+    """A soft actor-critic with fixed alpha; subclasses define the critic's target."""
+
+    uses_model = False
+    soft = True  # the critic includes the entropy bonus (for q_bias's Monte-Carlo return)
+
+    def __init__(self, cfg: Config, obs_dim: int, act_dim: int):
+        self.cfg = cfg
+        self.device = torch.device(cfg.device)
+        self.obs_dim, self.act_dim = obs_dim, act_dim
+        self.actor = self.make_actor().to(self.device)
+        self.critic = TwinCritic(obs_dim, act_dim, cfg.hidden).to(self.device)
+        self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
+        # tau_a = 1 (Table 1) makes theta' = theta; a lagged copy exists only when tau_a < 1
+        self.actor_target = (self.actor if cfg.tau_actor >= 1.0
+                             else copy.deepcopy(self.actor).requires_grad_(False))
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.lr_actor)
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.lr_critic)
+        self.updates = 0
+
+    def make_actor(self) -> torch.nn.Module:
+        return GaussianPolicy(self.obs_dim, self.act_dim, self.cfg.hidden,
+                              squashed=self.cfg.policy == "squashed", clip=self.cfg.clip_policy_actions,
+                              min_std=self.cfg.min_std, max_std=self.cfg.max_std)
+
+    # acting -------------------------------------------------------------------------------
+    @torch.no_grad()
+    def act(self, obs: np.ndarray, deterministic: bool) -> np.ndarray:
+        """Actions for a batch of observations, or for one."""
+        s = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
+        single = s.dim() == 1
+        s = s.unsqueeze(0) if single else s
+        a = self.actor.mode(s) if deterministic else self.actor.sample(s)[0]
+        return (a[0] if single else a).cpu().numpy()
+
+    @torch.no_grad()
+    def act_with_logp(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        s = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
+        a, logp = self.actor.sample(s)
+        return a.cpu().numpy(), logp.cpu().numpy()
+
+    @torch.no_grad()
+    def min_q(self, s: np.ndarray, a: np.ndarray) -> np.ndarray:
+        q = self.critic(torch.as_tensor(s, dtype=torch.float32, device=self.device),
+                      torch.as_tensor(a, dtype=torch.float32, device=self.device))
+        return q.min(0).values.cpu().numpy()
+
+    # one iteration --------------------------------------------------------------------------
+    def update(self, batch: Batch, k: float) -> dict[str, torch.Tensor]:
+        """Algorithm 1 lines 10-14; returns detached losses (no host sync)."""
+        prediction, target = self.critic_terms(batch, k)
+        loss_c = losses.critic_loss(prediction, target)
+        self.critic_opt.zero_grad(set_to_none=True)
+        loss_c.backward()
+        self.critic_opt.step()
+
+        out = {"critic_loss": loss_c.detach()}
+        loss_a = self.policy_loss(batch)
+        if loss_a is not None:
+            self.actor_opt.zero_grad(set_to_none=True)
+            loss_a.backward()
+            self.actor_opt.step()
+            out["actor_loss"] = loss_a.detach()
+        out.update(self.update_model(batch))
+
+        losses.soft_update(self.critic_target, self.critic, self.cfg.tau_critic)
+        if self.actor_target is not self.actor:
+            losses.soft_update(self.actor_target, self.actor, self.cfg.tau_actor)
+        self.updates += 1
+        return out
+
+    def critic_terms(self, batch: Batch, k: float) -> tuple[torch.Tensor, torch.Tensor]:
+        raise NotImplementedError
+
+    def policy_loss(self, batch: Batch) -> torch.Tensor | None:
+        """-J(theta), Eq. (16); the critic's weights are frozen so only the actor gets gradients."""
+        a_pi, logp_pi = self.actor.sample(batch.s)
+        min_q_pi = self.critic(batch.s, a_pi, frozen=True).min(0).values
+        return losses.actor_loss(min_q_pi, logp_pi, self.cfg.alpha)
+
+    def update_model(self, batch: Batch) -> dict[str, torch.Tensor]:
+        return {}
+
+    @torch.no_grad()
+    def next_action(self, s_next: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """a' ~ pi_theta'(.|s') and its log-prob, at the real next state (DESIGN 6.3)."""
+        return self.actor_target.sample(s_next)
+
+    # model errors for the CSV (DESIGN 4); model-free agents have none
+    def model_errors(self, s, a, r, s_next) -> tuple[float, float] | None:
+        return None
+
+    # checkpointing -------------------------------------------------------------------------
+    def modules(self) -> dict[str, object]:
+        mods = {"actor": self.actor, "critic": self.critic, "critic_target": self.critic_target,
+                "actor_opt": self.actor_opt, "critic_opt": self.critic_opt}
+        if self.actor_target is not self.actor:
+            mods["actor_target"] = self.actor_target
+        return mods
+
+    def state_dict(self) -> dict:
+        return {"updates": self.updates, **{n: m.state_dict() for n, m in self.modules().items()}}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.updates = state["updates"]
+        for name, module in self.modules().items():
+            module.load_state_dict(state[name])
+
+
+class MAVE(ActorCritic):
+    """MAVE: SAC whose critic target blends a one-step model prediction with weight k."""
+
+    uses_model = True
+
+    def __init__(self, cfg: Config, obs_dim: int, act_dim: int):
+        super().__init__(cfg, obs_dim, act_dim)
+        self.transition = TransitionModel(obs_dim, act_dim, cfg.hidden, with_std=cfg.transition_sample,
+                                          min_std=cfg.min_std).to(self.device)
+        self.reward = RewardModel(obs_dim, act_dim, cfg.hidden).to(self.device)
+        self.model_opt = torch.optim.Adam(
+            list(self.transition.parameters()) + list(self.reward.parameters()), lr=cfg.lr_dynamics)
+
+    def predict_next_state(self, s: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
+        """s'_p = s + p_lambda(s, a): the mean, or a sample when `transition_sample` is on."""
+        delta, std = self.transition(s, a)
+        if std is not None:
+            delta = delta + std * torch.randn_like(delta)
+        return losses.predicted_next_state(s, delta)
+
+    def critic_terms(self, batch: Batch, k: float) -> tuple[torch.Tensor, torch.Tensor]:
+        """Prediction and target of Eq. (12)-(14); the ablations swap one term each (Appendix I)."""
+        s, a, r, s_next, not_done = batch
+        ablation = self.cfg.ablation
+        n = s.shape[0]
+        with torch.no_grad():
+            a_bar = self.actor.sample(s)[0]  # a_bar ~ pi_theta(.|s)
+            a_next, logp_next = self.next_action(s_next)
+            # MAVE-P: the buffer s' stands in for s'_p
+            s_pred = s_next if ablation == "next_state" else self.predict_next_state(s, a_bar)
+            # MAVE-R: the buffer r stands in for r_mu(s, a_bar, s'_p)
+            r_model = r if ablation == "reward" else self.reward(s, a_bar, s_pred)
+            # both target evaluations in one batched call: rows [:n] at s', rows [n:] at s'_p
+            q_next = self.critic_target(torch.cat([s_next, s_pred]), torch.cat([a_next, a_next]))
+            min_q = q_next.min(0).values
+            target = losses.mave_target(k, r, r_model, min_q[:n], min_q[n:], logp_next, not_done,
+                                        self.cfg.gamma, self.cfg.alpha)
+        # MAVE-Q: the buffer a stands in for a_bar in the current Q
+        if ablation == "action":
+            q_buffer = q_on_policy = self.critic(s, a)
+        else:
+            q = self.critic(torch.cat([s, s]), torch.cat([a, a_bar]))
+            q_buffer, q_on_policy = q[:, :n], q[:, n:]
+        return losses.blended_prediction(k, q_on_policy, q_buffer), target
+
+    def update_model(self, batch: Batch) -> dict[str, torch.Tensor]:
+        """Eq. (8)-(11): one Adam step on the transition and reward nets."""
+        delta, std = self.transition(batch.s, batch.a)
+        loss_p = losses.transition_loss(batch.s, delta, batch.s_next)
+        loss_r = losses.reward_loss(self.reward(batch.s, batch.a, batch.s_next), batch.r)
+        total = loss_p + loss_r
+        if std is not None:
+            total = total + losses.transition_std_loss(batch.s, delta, std, batch.s_next)
+        self.model_opt.zero_grad(set_to_none=True)
+        total.backward()
+        self.model_opt.step()
+        return {"transition_loss": loss_p.detach(), "reward_loss": loss_r.detach()}
+
+    @torch.no_grad()
+    def model_errors(self, s, a, r, s_next) -> tuple[float, float]:
+        """One-step MSE of s'_p (mean prediction) and of r_mu on transitions never trained on."""
+        dev = self.device
+        s, a, r, s_next = (torch.as_tensor(x, dtype=torch.float32, device=dev) for x in (s, a, r, s_next))
+        delta, _ = self.transition(s, a)
+        state_mse = (losses.predicted_next_state(s, delta) - s_next).pow(2).mean()
+        reward_mse = (self.reward(s, a, s_next) - r).pow(2).mean()
+        return float(state_mse), float(reward_mse)
+
+    def modules(self) -> dict[str, object]:
+        return {**super().modules(), "transition": self.transition, "reward": self.reward,
+                "model_opt": self.model_opt}

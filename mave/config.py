@@ -1,0 +1,150 @@
+"""One typed configuration; its defaults are the paper's Table 1 and DESIGN.md section 6."""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+from .errors import ConfigError
+
+CHOICES = {
+    "k_schedule": ("paper", "linear", "exponential"),
+    "policy": ("gaussian", "squashed"),
+    "ablation": ("none", "reward", "next_state", "action"),
+    "device": ("cpu", "cuda"),
+}
+
+
+@dataclass(frozen=True)
+class Config:
+    # what runs
+    algo: str = "mave"
+    agent: str = "mave"
+    env: str = "Hopper-v5"
+    seed: int = 0
+    profile: str = "paper"
+    device: str = "cpu"
+    # Table 1
+    lr_actor: float = 3e-4
+    lr_critic: float = 3e-4
+    lr_dynamics: float = 3e-4
+    tau_actor: float = 1.0
+    tau_critic: float = 0.005
+    gamma: float = 0.99
+    explore_noise: float = 0.2  # Table 1 "var", read as the noise std (DESIGN 6.7)
+    alpha: float = 0.1
+    beta: float = 0.1  # appears in no equation; kept so config.json records it
+    alpha_d: float = 0.1
+    eta: float = 0.9999999995
+    batch_size: int = 256
+    hidden: int = 256
+    buffer_size: int = 1_000_000
+    eval_interval: int = 500
+    eval_episodes: int = 10
+    # run length (Section 6.1, Appendix H)
+    total_steps: int = 3_000_000
+    t1: int = 1_000_000
+    offline_after_t1: bool = False
+    warmup_steps: int = 5_000
+    updates_per_step: int = 1
+    # readings of the paper (DESIGN 6)
+    k_schedule: str = "paper"
+    k_half_life: float = 250_000.0
+    policy: str = "gaussian"
+    clip_policy_actions: bool = True
+    min_std: float = 1e-4
+    max_std: float = 1.0  # the half-width of the [-1, 1] action range (docs/REPRODUCTION.md)
+    transition_sample: bool = False
+    ablation: str = "none"
+    # measurements (DESIGN 4)
+    qbias_every: int = 1
+    qbias_episodes: int = 2
+    qbias_tail_tol: float = 0.01
+    checkpoint_every: int = 50_000
+    # per-task overrides, applied by resolve(): {env_id: {key: value}}
+    env_overrides: dict = field(default_factory=dict)
+
+    def replace(self, **changes: Any) -> "Config":
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+FIELD_TYPES = {f.name: f.type for f in fields(Config)}
+KIND_WORDS = {"int": "a whole number", "float": "a number", "bool": "true or false",
+              "str": "a string", "dict": "a mapping"}
+
+
+def coerce(key: str, value: Any) -> Any:
+    """Turn a string or YAML value into the field's type, or raise ConfigError."""
+    if key not in FIELD_TYPES:
+        raise ConfigError(f"unknown config key '{key}'; known keys: {', '.join(sorted(FIELD_TYPES))}")
+    kind = FIELD_TYPES[key]
+    try:
+        if kind == "bool":
+            if isinstance(value, bool):
+                out = value
+            elif str(value).lower() in ("1", "true", "yes", "on"):
+                out = True
+            elif str(value).lower() in ("0", "false", "no", "off"):
+                out = False
+            else:
+                raise ValueError
+        elif kind == "int":
+            as_float = float(value)
+            if as_float != int(as_float):
+                raise ValueError
+            out = int(as_float)
+        elif kind == "float":
+            out = float(value)
+        elif kind == "dict":
+            if not isinstance(value, dict):
+                raise ValueError
+            out = value
+        else:
+            out = str(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"config key '{key}' takes {KIND_WORDS[kind]}, got {value!r}") from None
+    if key in CHOICES and out not in CHOICES[key]:
+        raise ConfigError(f"config key '{key}' takes one of {', '.join(CHOICES[key])}, got {out!r}")
+    return out
+
+
+def parse_set(items: list[str]) -> dict:
+    """Parse --set key=value strings into typed overrides."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ConfigError(f"--set takes key=value, got {item!r}")
+        out[key.strip()] = coerce(key.strip(), value.strip())
+    return out
+
+
+def resolve(*layers: dict) -> Config:
+    """Apply override layers in order onto Table 1, then the chosen env's per-task overrides."""
+    merged: dict = {}
+    for layer in layers:
+        for key, value in layer.items():
+            merged[key] = coerce(key, value)
+    cfg = Config(**merged)
+    task = cfg.env_overrides.get(cfg.env, {})
+    cfg = cfg.replace(**{k: coerce(k, v) for k, v in task.items()})
+    check(cfg)
+    return cfg
+
+
+def check(cfg: Config) -> None:
+    """Reject values that would make a run meaningless, before anything is written."""
+    positive = ("batch_size", "hidden", "buffer_size", "eval_interval", "eval_episodes",
+                "total_steps", "updates_per_step", "checkpoint_every", "qbias_every")
+    for key in positive:
+        if getattr(cfg, key) <= 0:
+            raise ConfigError(f"config key '{key}' must be positive, got {getattr(cfg, key)}")
+    if not 0.0 < cfg.gamma < 1.0:
+        raise ConfigError(f"gamma must lie in (0, 1), got {cfg.gamma}")
+    if not 0.0 < cfg.eta < 1.0:
+        raise ConfigError(f"eta must lie in (0, 1), got {cfg.eta}")
+    if cfg.warmup_steps < 0 or cfg.t1 <= 0:
+        raise ConfigError("warmup_steps must be >= 0 and t1 > 0")

@@ -1,0 +1,184 @@
+"""One run: uniform warm-up, collect, update, evaluate, checkpoint (Algorithm 1 with DESIGN 6).
+
+A run is a pure function of (config, seed). Checkpoints are taken at an episode boundary (or
+any time in the off-line phase), where the environment's only state is its RNG, so a resumed
+run continues exactly where the killed one was and writes the same rows.
+"""
+from __future__ import annotations
+
+import math
+import os
+import random
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from . import runlog
+from .buffer import ReplayBuffer
+from .config import Config
+from .envs import dims, make_env
+from .errors import DivergedError
+from .evaluate import EpisodeRunner, evaluate
+from .schedules import k_at
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+class Trainer:
+    def __init__(self, cfg: Config, run_dir: Path, agent_cls):
+        torch.set_num_threads(1)
+        self.cfg = cfg
+        self.run_dir = Path(run_dir)
+        self.ckpt_path = self.run_dir / "checkpoint" / "state.pt"
+        seed_everything(cfg.seed)
+        self.env = make_env(cfg.env)
+        obs_dim, act_dim = dims(self.env)
+        self.act_dim = act_dim
+        self.runner = EpisodeRunner(cfg.env, max(cfg.eval_episodes, cfg.qbias_episodes))
+        self.agent = agent_cls(cfg, obs_dim, act_dim)
+        self.buffer = ReplayBuffer(obs_dim, act_dim, min(cfg.buffer_size, cfg.total_steps), cfg.device)
+        self.rng = np.random.default_rng(cfg.seed)  # warm-up actions and exploration noise
+        self.sampler = torch.Generator(device=cfg.device).manual_seed(cfg.seed)  # minibatch indices
+        self.log = runlog.RunLog(self.run_dir)
+        self.t = 0
+        self.episodes = 0
+        self.obs = None  # None: the next collected step starts an episode
+        self.loss_sums: dict[str, torch.Tensor] = {}
+        self.loss_count = 0
+        self.wall_time = 0.0
+        self.train_time = 0.0  # since the last evaluation, for sps
+        self.steps_since_eval = 0
+
+    # phases ----------------------------------------------------------------------------------
+    def offline(self, t: int) -> bool:
+        """Algorithm 1 lines 19-22: past T1 the off-line variant stops touching the environment."""
+        return self.cfg.offline_after_t1 and t >= self.cfg.t1
+
+    def collect(self) -> None:
+        """Lines 5-7: one environment step with the noisy behaviour action, stored in R."""
+        if self.obs is None:
+            obs, _ = self.env.reset(seed=self.cfg.seed if self.episodes == 0 else None)
+            self.obs = np.asarray(obs, dtype=np.float32)
+            self.episodes += 1
+        if self.t < self.cfg.warmup_steps:
+            action = self.rng.uniform(-1.0, 1.0, self.act_dim)
+        else:
+            action = self.agent.act(self.obs, deterministic=False)
+            action = action + self.rng.normal(0.0, self.cfg.explore_noise, self.act_dim)
+        action = np.clip(action, -1.0, 1.0).astype(np.float32)
+        nxt, r, terminated, truncated, _ = self.env.step(action)
+        nxt = np.asarray(nxt, dtype=np.float32)
+        self.buffer.add(self.obs, action, r, nxt, terminated)
+        self.obs = None if (terminated or truncated) else nxt
+
+    def learn(self, k: float) -> None:
+        """Lines 8-14, `updates_per_step` times."""
+        for _ in range(self.cfg.updates_per_step):
+            out = self.agent.update(self.buffer.sample(self.cfg.batch_size, self.sampler), k)
+            for name, value in out.items():
+                self.loss_sums[name] = self.loss_sums.get(name, 0.0) + value
+            self.loss_count += 1
+
+    def run(self) -> None:
+        cfg = self.cfg
+        if self.ckpt_path.exists():
+            self.restore()
+        else:
+            runlog.write_config(self.run_dir, cfg.to_dict())
+        checkpoint_due = False
+        tick = time.perf_counter()
+        while self.t < cfg.total_steps:
+            offline = self.offline(self.t)
+            if checkpoint_due and (offline or self.obs is None):
+                self.train_time += time.perf_counter() - tick
+                self.save_checkpoint()
+                tick = time.perf_counter()
+                checkpoint_due = False
+            if not offline:
+                self.collect()
+            if self.t >= cfg.warmup_steps:
+                self.learn(k_at(cfg, self.t, offline))
+            self.t += 1
+            self.steps_since_eval += 1
+            if self.t % cfg.eval_interval == 0:
+                self.train_time += time.perf_counter() - tick
+                self.evaluate_and_log()
+                tick = time.perf_counter()
+            if self.t % cfg.checkpoint_every == 0:
+                checkpoint_due = True
+        runlog.mark_done(self.run_dir, {"steps": self.t, "rows": len(self.log.rows),
+                                        "wall_time_s": round(self.wall_time, 3)})
+        self.close()
+
+    def evaluate_and_log(self) -> None:
+        cfg = self.cfg
+        losses = {}
+        if self.loss_count:
+            losses = {n: float(v) / self.loss_count for n, v in self.loss_sums.items()}
+            bad = [n for n, v in losses.items() if not math.isfinite(v)]
+            if bad:
+                raise DivergedError(f"non-finite {', '.join(bad)} before step {self.t}")
+        start = time.perf_counter()
+        eval_index = self.t // cfg.eval_interval
+        row = evaluate(self.agent, self.runner, cfg, eval_index)
+        self.wall_time += self.train_time + (time.perf_counter() - start)
+        offline = self.offline(self.t - 1)
+        row.update(algo=cfg.algo, env=cfg.env, seed=cfg.seed, step=self.t,
+                   phase="offline" if offline else "online",
+                   k=k_at(cfg, self.t, offline) if self.agent.uses_model else None,
+                   critic_loss=losses.get("critic_loss"), actor_loss=losses.get("actor_loss"),
+                   wall_time_s=round(self.wall_time, 3),
+                   sps=round(self.steps_since_eval / self.train_time, 2) if self.train_time > 0 else None)
+        self.log.append(row)
+        self.loss_sums, self.loss_count = {}, 0
+        self.train_time, self.steps_since_eval = 0.0, 0
+
+    # checkpoints -----------------------------------------------------------------------------
+    def save_checkpoint(self) -> None:
+        state = {
+            "t": self.t, "episodes": self.episodes, "rows": len(self.log.rows),
+            "agent": self.agent.state_dict(), "buffer": self.buffer.state_dict(),
+            "rng": {"python": random.getstate(), "numpy_global": np.random.get_state(),
+                    "torch": torch.get_rng_state(), "sampler": self.sampler.get_state(),
+                    "loop": self.rng.bit_generator.state,
+                    "env": self.env.unwrapped.np_random.bit_generator.state},
+            "loss_sums": self.loss_sums, "loss_count": self.loss_count,
+            "wall_time": self.wall_time, "train_time": self.train_time,
+            "steps_since_eval": self.steps_since_eval,
+        }
+        self.ckpt_path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.ckpt_path.with_suffix(".tmp")
+        torch.save(state, tmp)
+        os.replace(tmp, self.ckpt_path)
+
+    def restore(self) -> None:
+        state = torch.load(self.ckpt_path, weights_only=False)
+        self.t, self.episodes = state["t"], state["episodes"]
+        self.agent.load_state_dict(state["agent"])
+        self.buffer.load_state_dict(state["buffer"])
+        rng = state["rng"]
+        random.setstate(rng["python"])
+        np.random.set_state(rng["numpy_global"])
+        torch.set_rng_state(rng["torch"])
+        self.sampler.set_state(rng["sampler"])
+        self.rng.bit_generator.state = rng["loop"]
+        if self.episodes > 0:
+            # the reset that starts the next episode draws from this state, as it would have
+            self.env.reset(seed=self.cfg.seed)
+            self.env.unwrapped.np_random.bit_generator.state = rng["env"]
+        self.loss_sums, self.loss_count = state["loss_sums"], state["loss_count"]
+        self.wall_time, self.train_time = state["wall_time"], state["train_time"]
+        self.steps_since_eval = state["steps_since_eval"]
+        self.obs = None
+        self.log.load(state["rows"])
+        self.log.flush()
+
+    def close(self) -> None:
+        self.env.close()
+        self.runner.close()

@@ -1,0 +1,81 @@
+"""The paper's equations, one function each. Tensors are batches; `not_done` is 1 - terminated.
+
+Eq. (12)-(14) are written in the finite combined form of DESIGN 6.2: the (1-k) that Eq. (12)
+puts in front of Eq. (13) cancels the singular alpha/(1-k), leaving one entropy term.
+"""
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+
+def predicted_next_state(s: torch.Tensor, delta: torch.Tensor) -> torch.Tensor:
+    """s'_p = s + p_lambda(s, a): the relative transition of Section 4.2."""
+    return s + delta
+
+
+def transition_loss(s: torch.Tensor, delta: torch.Tensor, s_next: torch.Tensor) -> torch.Tensor:
+    """D(lambda) = E[1/2 ||s + p_lambda(s, a) - s'||^2], Eq. (8)."""
+    return 0.5 * (predicted_next_state(s, delta) - s_next).pow(2).sum(-1).mean()
+
+
+def reward_loss(r_model: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
+    """D(mu) = E[1/2 (r_mu(s, a, s') - r)^2], Eq. (10)."""
+    return 0.5 * (r_model - r).pow(2).mean()
+
+
+def transition_std_loss(s: torch.Tensor, delta: torch.Tensor, std: torch.Tensor,
+                        s_next: torch.Tensor) -> torch.Tensor:
+    """Gaussian NLL of the std head with the mean held fixed: the harness's own rule (DESIGN 6.4).
+
+    The paper trains no variance; this only serves `transition_sample=true`, and it leaves the
+    mean to Eq. (8) alone.
+    """
+    err = (predicted_next_state(s, delta.detach()) - s_next).pow(2)
+    return (0.5 * err / std.pow(2) + std.log()).sum(-1).mean()
+
+
+def soft_td_target(r, min_q_next, logp_next, not_done, gamma: float, alpha: float):
+    """y = r + gamma [min Q'(s', a') - alpha log pi(a'|s')], Eq. (13) at k = 0 (SAC's target)."""
+    return (r + gamma * not_done * min_q_next) - gamma * not_done * alpha * logp_next
+
+
+def model_based_target(r_model, min_q_pred_next, not_done, gamma: float):
+    """Q^t(s'_p, a') = r_mu(s, a_bar, s'_p) + gamma min Q'(s'_p, a'), Eq. (14)."""
+    return r_model + gamma * not_done * min_q_pred_next
+
+
+def mave_target(k: float, r, r_model, min_q_next, min_q_pred_next, logp_next, not_done,
+                gamma: float, alpha: float):
+    """Combined target of Eq. (12)-(14) (DESIGN 6.2):
+
+    y = k [r_mu + g min Q'(s'_p, a')] + (1-k) [r + g min Q'(s', a')] - g alpha log pi(a'|s').
+    """
+    model = model_based_target(r_model, min_q_pred_next, not_done, gamma)
+    real = r + gamma * not_done * min_q_next
+    return (k * model + (1.0 - k) * real) - gamma * not_done * alpha * logp_next
+
+
+def blended_prediction(k: float, q_on_policy: torch.Tensor, q_buffer: torch.Tensor) -> torch.Tensor:
+    """k Q(s, a_bar) + (1-k) Q(s, a): the prediction side of Eq. (12)."""
+    return k * q_on_policy + (1.0 - k) * q_buffer
+
+
+def critic_loss(prediction: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """L(w1) + L(w2), Eq. (12): per-critic mean squared error, summed over the critics.
+
+    `prediction` is (critics, B), `target` is (B,) and carries no gradient.
+    """
+    return (prediction - target.detach()).pow(2).mean(-1).sum()
+
+
+def actor_loss(min_q_pi: torch.Tensor, logp_pi: torch.Tensor, alpha: float) -> torch.Tensor:
+    """-J(theta) = E[alpha log pi(a|s) - min Q(s, a)], a reparameterised from pi, Eq. (16)."""
+    return (alpha * logp_pi - min_q_pi).mean()
+
+
+@torch.no_grad()
+def soft_update(target: nn.Module, source: nn.Module, tau: float) -> None:
+    """w' <- tau w + (1 - tau) w', Algorithm 1 line 14."""
+    t_params, s_params = list(target.parameters()), list(source.parameters())
+    torch._foreach_lerp_(t_params, s_params, tau)

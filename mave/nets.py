@@ -1,0 +1,132 @@
+"""Networks of Appendix F, built on one batched primitive.
+
+`BatchedMLP` holds E independent MLPs as stacked weights, so the twin critics, the policy's
+separate mean and std nets, and an ensemble of dynamics models are each one module and one
+batched matmul per layer.
+"""
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+
+class BatchedLinear(nn.Module):
+    """E independent linear layers: (E, B, in) -> (E, B, out); a 2-D input is shared by all E."""
+
+    def __init__(self, members: int, fan_in: int, fan_out: int):
+        super().__init__()
+        bound = 1.0 / math.sqrt(fan_in)  # nn.Linear's default initialisation, per member
+        self.weight = nn.Parameter(torch.empty(members, fan_in, fan_out).uniform_(-bound, bound))
+        self.bias = nn.Parameter(torch.empty(members, 1, fan_out).uniform_(-bound, bound))
+
+    def forward(self, x: torch.Tensor, frozen: bool = False) -> torch.Tensor:
+        w, b = (self.weight.detach(), self.bias.detach()) if frozen else (self.weight, self.bias)
+        if x.dim() == 2:
+            return torch.matmul(x, w) + b
+        return torch.baddbmm(b, x, w)
+
+
+class BatchedMLP(nn.Module):
+    """E two-hidden-layer ReLU MLPs evaluated together."""
+
+    def __init__(self, members: int, fan_in: int, fan_out: int, hidden: int):
+        super().__init__()
+        self.members = members
+        self.layers = nn.ModuleList([
+            BatchedLinear(members, fan_in, hidden),
+            BatchedLinear(members, hidden, hidden),
+            BatchedLinear(members, hidden, fan_out),
+        ])
+
+    def forward(self, x: torch.Tensor, frozen: bool = False) -> torch.Tensor:
+        for layer in self.layers[:-1]:
+            x = F.relu(layer(x, frozen))
+        return self.layers[-1](x, frozen)
+
+
+class TwinCritic(nn.Module):
+    """Q_w1, Q_w2 (Section 4.3) as one module: (s, a) -> (2, B)."""
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden: int, members: int = 2):
+        super().__init__()
+        self.net = BatchedMLP(members, obs_dim + act_dim, 1, hidden)
+
+    def forward(self, s: torch.Tensor, a: torch.Tensor, frozen: bool = False) -> torch.Tensor:
+        return self.net(torch.cat([s, a], dim=-1), frozen).squeeze(-1)
+
+
+class GaussianPolicy(nn.Module):
+    """Appendix F policy: separate mean (tanh) and std (softplus) nets, an unsquashed Normal.
+
+    With `clip=True` a sample is clipped to the action bounds [-1, 1] before it is used (as the
+    environment clips it), its log-prob still that of the Normal; without, a critic is queried
+    far outside the actions it was trained on (DESIGN 6.8, docs/REPRODUCTION.md).
+    With `squashed=True` it is standard SAC's policy instead: the second net gives log-std
+    (clamped to [-20, 2]), samples pass through tanh and the log-prob takes the tanh correction.
+    """
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden: int, squashed: bool = False,
+                 clip: bool = True, min_std: float = 1e-4, max_std: float = float("inf")):
+        super().__init__()
+        self.net = BatchedMLP(2, obs_dim, act_dim, hidden)
+        self.squashed = squashed
+        self.clip = clip
+        self.min_std, self.max_std = min_std, max_std
+
+    def distribution(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        out = self.net(s)
+        if self.squashed:
+            return out[0], out[1].clamp(-20.0, 2.0).exp()
+        # the floor keeps log-prob finite when softplus underflows
+        return torch.tanh(out[0]), (F.softplus(out[1]) + self.min_std).clamp(max=self.max_std)
+
+    def sample(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Reparameterised a ~ pi(.|s) and log pi(a|s), summed over action dims."""
+        mean, std = self.distribution(s)
+        noise = torch.randn_like(mean)
+        u = mean + std * noise
+        logp = (-0.5 * noise.pow(2) - std.log() - 0.5 * math.log(2 * math.pi)).sum(-1)
+        if not self.squashed:
+            return (u.clamp(-1.0, 1.0) if self.clip else u), logp
+        a = torch.tanh(u)
+        # log(1 - tanh(u)^2) in a numerically stable form
+        logp = logp - (2.0 * (math.log(2.0) - u - F.softplus(-2.0 * u))).sum(-1)
+        return a, logp
+
+    def mode(self, s: torch.Tensor) -> torch.Tensor:
+        """The deterministic action used for evaluation (DESIGN 6.11)."""
+        mean, _ = self.distribution(s)
+        return torch.tanh(mean) if self.squashed else mean
+
+
+class TransitionModel(nn.Module):
+    """p_lambda(s, a) of Section 4.2: the state difference, so s'_p = s + p_lambda(s, a).
+
+    Appendix F's Gaussian net: a mean net and, when sampling is on, a softplus std net.
+    """
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden: int, with_std: bool = False,
+                 min_std: float = 1e-4):
+        super().__init__()
+        self.net = BatchedMLP(2 if with_std else 1, obs_dim + act_dim, obs_dim, hidden)
+        self.with_std = with_std
+        self.min_std = min_std
+
+    def forward(self, s: torch.Tensor, a: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+        out = self.net(torch.cat([s, a], dim=-1))
+        std = F.softplus(out[1]) + self.min_std if self.with_std else None
+        return out[0], std
+
+
+class RewardModel(nn.Module):
+    """r_mu(s, a, s') of Section 4.2, shaped like the critic."""
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden: int):
+        super().__init__()
+        self.net = BatchedMLP(1, 2 * obs_dim + act_dim, 1, hidden)
+
+    def forward(self, s: torch.Tensor, a: torch.Tensor, s_next: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat([s, a, s_next], dim=-1))[0].squeeze(-1)

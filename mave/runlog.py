@@ -1,0 +1,110 @@
+"""What a run writes (DESIGN 4): eval.csv, config.json, DONE; every file through temp + rename."""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import platform
+import subprocess
+import tempfile
+from pathlib import Path
+
+COLUMNS = ["algo", "env", "seed", "step", "phase", "return_mean", "return_std", "return_min",
+           "return_max", "length_mean", "k", "q_bias", "model_state_mse", "model_reward_mse",
+           "critic_loss", "actor_loss", "wall_time_s", "sps"]
+
+
+def atomic_write(path: Path, data: bytes | str) -> None:
+    """Write to a temp file beside `path`, then rename over it: readers never see half a file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data.encode() if isinstance(data, str) else data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def format_cell(value) -> str:
+    """Empty for a column that does not apply, never a made-up number."""
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(float(value)) if math.isfinite(value) else ""
+    return str(value)
+
+
+def package_versions() -> dict:
+    from importlib.metadata import PackageNotFoundError, version
+    out = {"python": platform.python_version()}
+    for name in ("torch", "numpy", "gymnasium", "mujoco", "stable-baselines3"):
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def git_commit() -> str | None:
+    try:
+        res = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5,
+                             cwd=Path(__file__).resolve().parent)
+        return res.stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+class RunLog:
+    """The rows of one run's eval.csv, kept in memory and rewritten whole after each append."""
+
+    def __init__(self, run_dir: Path):
+        self.run_dir = Path(run_dir)
+        self.csv_path = self.run_dir / "eval.csv"
+        self.rows: list[dict] = []
+
+    def load(self, keep: int) -> None:
+        """On resume: the first `keep` rows already written (those the checkpoint knows of)."""
+        with open(self.csv_path, newline="") as f:
+            rows = list(csv.DictReader(f))
+        if len(rows) < keep:
+            raise RuntimeError(f"{self.csv_path} has {len(rows)} rows but its checkpoint expects {keep}")
+        self.rows = rows[:keep]
+
+    def append(self, row: dict) -> None:
+        self.rows.append({c: format_cell(row.get(c)) for c in COLUMNS})
+        self.flush()
+
+    def flush(self) -> None:
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(self.rows)
+        atomic_write(self.csv_path, buf.getvalue())
+
+
+def write_config(run_dir: Path, config: dict) -> None:
+    meta = {"config": config, "versions": package_versions(), "git_commit": git_commit()}
+    atomic_write(Path(run_dir) / "config.json", json.dumps(meta, indent=2, sort_keys=True) + "\n")
+
+
+def read_config(run_dir: Path) -> dict | None:
+    path = Path(run_dir) / "config.json"
+    if not path.exists():
+        return None
+    return json.loads(path.read_text())["config"]
+
+
+def mark_done(run_dir: Path, summary: dict) -> None:
+    atomic_write(Path(run_dir) / "DONE", json.dumps(summary, sort_keys=True) + "\n")
+
+
+def is_done(run_dir: Path) -> bool:
+    return (Path(run_dir) / "DONE").exists()

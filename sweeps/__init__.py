@@ -1,0 +1,1 @@
+"""Grids, profiles and the job runner: the top layer, above `mave/` and `baselines/`."""

@@ -1,0 +1,17 @@
+# Algorithm names (DESIGN 3) -> the agent that runs them and the config keys they set.
+mave:
+  agent: mave
+mave-offline:        # Figure 2's "MAVE-P": environment interaction stops at T1
+  agent: mave
+  offline_after_t1: true
+mave-r:              # Appendix I: buffer reward r in place of r_mu
+  agent: mave
+  ablation: reward
+mave-p:              # Appendix I: buffer s' in place of s'_p
+  agent: mave
+  ablation: next_state
+mave-q:              # Appendix I: buffer action a in place of a_bar in the current Q
+  agent: mave
+  ablation: action
+sac:
+  agent: sac

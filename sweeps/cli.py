@@ -1,0 +1,89 @@
+"""The `mave` console script: the same verbs as the Makefile."""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import traceback
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # one thread per job (DESIGN 9), before torch loads
+
+
+def run_one(algo: str, env: str, seed: int, profile: str, steps: int | None, sets: list[str],
+            results: Path) -> Path:
+    """Validate everything, then train one run into its folder (resuming if it was cut short).
+
+    A failure leaves its traceback in the folder's error.txt and propagates.
+    """
+    from mave import runlog
+    from mave.config import parse_set
+    from mave.errors import RunFolderError
+
+    from .spec import build_config, check_writable, run_dir
+
+    cfg = build_config(algo, env, seed, profile, steps, parse_set(sets))
+    check_writable(results)
+    # torch loads only once the input is known good, so a mistake is answered at once
+    from baselines.registry import AGENTS
+    from mave.loop import Trainer
+
+    folder = run_dir(results, cfg)
+    previous = runlog.read_config(folder)
+    if previous is not None and previous != cfg.to_dict():
+        changed = sorted(k for k in set(previous) | set(cfg.to_dict()) if previous.get(k) != cfg.to_dict().get(k))
+        raise RunFolderError(f"{folder} holds a run with other settings ({', '.join(changed)}); "
+                             "remove it or choose another RESULTS")
+    if runlog.is_done(folder):
+        print(f"{folder} is complete; nothing to do")
+        return folder
+    trainer = Trainer(cfg, folder, AGENTS[cfg.agent])
+    (folder / "error.txt").unlink(missing_ok=True)
+    try:
+        trainer.run()
+    except Exception:
+        runlog.atomic_write(folder / "error.txt", traceback.format_exc())
+        raise
+    return folder
+
+
+def fail(message: str, code: int = 2):
+    print(f"error: {message}", file=sys.stderr)
+    sys.exit(code)
+
+
+def main(argv: list[str] | None = None) -> None:
+    from mave.errors import ConfigError, DivergedError, EnvError, RunFolderError
+
+    parser = argparse.ArgumentParser(prog="mave", description="MAVE reproduction harness")
+    sub = parser.add_subparsers(dest="verb", required=True)
+    p_run = sub.add_parser("run", help="train one (algorithm, env, seed)")
+    p_run.add_argument("--algo", default="mave")
+    p_run.add_argument("--env", default="Hopper-v5")
+    p_run.add_argument("--seed", default="0")
+    p_run.add_argument("--profile", default="paper")
+    p_run.add_argument("--steps", default=None, help="override total_steps")
+    p_run.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                       help="override a config key (repeatable)")
+    p_run.add_argument("--results", default="results")
+    args = parser.parse_args(argv)
+
+    if args.verb == "run":
+        try:
+            seed = int(args.seed)
+            steps = int(args.steps) if args.steps not in (None, "") else None
+        except ValueError:
+            fail(f"SEED and STEPS take whole numbers, got SEED={args.seed!r} STEPS={args.steps!r}")
+        try:
+            folder = run_one(args.algo, args.env, seed, args.profile, steps, args.sets, Path(args.results))
+        except (ConfigError, EnvError, RunFolderError) as err:
+            fail(str(err))
+        except DivergedError as err:
+            fail(f"run diverged: {err}", code=1)
+        except KeyboardInterrupt:
+            fail("interrupted; the same command resumes from the last checkpoint", code=130)
+        print(f"wrote {folder / 'eval.csv'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,71 @@
+"""From names on the command line to a resolved Config: profiles and algorithms are data files."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import yaml
+
+from mave.config import Config, resolve
+from mave.errors import ConfigError
+from mave.envs import check_env_id
+
+HERE = Path(__file__).resolve().parent
+PROFILES = HERE / "profiles"
+
+
+def _read_yaml(path: Path) -> dict:
+    with open(path) as f:
+        data = yaml.safe_load(f) or {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path} must hold a mapping of config keys")
+    return data
+
+
+def algorithms() -> dict[str, dict]:
+    return _read_yaml(HERE / "algorithms.yaml")
+
+
+def profile_names() -> list[str]:
+    return sorted(p.stem for p in PROFILES.glob("*.yaml"))
+
+
+def load_profile(name: str) -> dict:
+    path = PROFILES / f"{name}.yaml"
+    if not path.exists():
+        raise ConfigError(f"unknown profile '{name}'; choose one of: {', '.join(profile_names())}")
+    return _read_yaml(path)
+
+
+def check_algo(algo: str) -> dict:
+    table = algorithms()
+    if algo not in table:
+        raise ConfigError(f"unknown algorithm '{algo}'; choose one of: {', '.join(table)}")
+    return table[algo]
+
+
+def build_config(algo: str, env: str, seed: int, profile: str, steps: int | None = None,
+                 overrides: dict | None = None) -> Config:
+    """Table 1 <- algorithm <- profile <- STEPS <- --set, then the task's own overrides."""
+    preset = check_algo(algo)
+    check_env_id(env)
+    layers = [{"algo": algo, "env": env, "seed": seed, "profile": profile}, preset, load_profile(profile)]
+    if steps is not None:
+        layers.append({"total_steps": steps})
+    layers.append(overrides or {})
+    return resolve(*layers)
+
+
+def run_dir(results: Path, cfg: Config) -> Path:
+    return Path(results) / cfg.profile / cfg.algo / cfg.env / f"seed_{cfg.seed}"
+
+
+def check_writable(results: Path) -> None:
+    """RESULTS must be creatable and writable; checked before anything is written."""
+    path = Path(results).absolute()
+    probe = path
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise ConfigError(f"results folder '{results}' cannot be written ({probe} is not a writable folder); "
+                          "choose another RESULTS")

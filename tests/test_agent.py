@@ -1,0 +1,130 @@
+"""MAVE's critic terms against SAC's and against each ablation, with sampling made deterministic."""
+import pytest
+import torch
+
+from baselines.sac import SAC
+from mave import losses
+from mave.agent import MAVE
+from mave.buffer import Batch
+from mave.config import Config
+
+OBS, ACT = 3, 2
+
+
+def fixed_sampler(policy):
+    """a = mean + 0.5 std, the same draw each call, so two agents see the same actions."""
+    def sample(s):
+        mean, std = policy.distribution(s)
+        a = mean + 0.5 * std
+        return a, torch.distributions.Normal(mean, std).log_prob(a).sum(-1)
+    return sample
+
+
+def make(cls, **cfg):
+    torch.manual_seed(0)
+    agent = cls(Config(hidden=16, **cfg), OBS, ACT)
+    agent.actor.sample = fixed_sampler(agent.actor)
+    return agent
+
+
+def batch(n=8):
+    g = torch.Generator().manual_seed(1)
+    return Batch(torch.randn(n, OBS, generator=g), torch.rand(n, ACT, generator=g) * 2 - 1,
+                 torch.randn(n, generator=g), torch.randn(n, OBS, generator=g),
+                 torch.tensor([1.0] * (n - 2) + [0.0, 0.0]))
+
+
+def test_mave_at_k0_gives_sacs_target_and_prediction_exactly():
+    mave, sac = make(MAVE), make(SAC)
+    sac.actor.load_state_dict(mave.actor.state_dict())
+    sac.critic.load_state_dict(mave.critic.state_dict())
+    sac.critic_target.load_state_dict(mave.critic_target.state_dict())
+    b = batch()
+    pred_m, y_m = mave.critic_terms(b, 0.0)
+    pred_s, y_s = sac.critic_terms(b, 0.0)
+    assert torch.equal(y_m, y_s)
+    assert torch.equal(pred_m, pred_s)
+
+
+def reference_terms(agent, b, k, ablation):
+    """Eq. (12)-(14) written out from the nets, the ablation swapping its named term."""
+    s, a, r, s2, nd = b
+    with torch.no_grad():
+        a_bar, _ = agent.actor.sample(s)
+        a2, logp2 = agent.actor.sample(s2)
+        s_p = s + agent.transition(s, a_bar)[0]
+        if ablation == "next_state":
+            s_p = s2
+        r_mu = r if ablation == "reward" else agent.reward(s, a_bar, s_p)
+        q2 = agent.critic_target(s2, a2).min(0).values
+        q2p = agent.critic_target(s_p, a2).min(0).values
+        y = k * (r_mu + agent.cfg.gamma * nd * q2p) + (1 - k) * (r + agent.cfg.gamma * nd * q2) \
+            - agent.cfg.gamma * nd * agent.cfg.alpha * logp2
+    q_cur = agent.critic(s, a if ablation == "action" else a_bar)
+    return k * q_cur + (1 - k) * agent.critic(s, a), y
+
+
+@pytest.mark.parametrize("ablation", ["none", "reward", "next_state", "action"])
+def test_critic_terms_match_the_equations(ablation):
+    agent = make(MAVE, ablation=ablation)
+    b = batch()
+    pred, y = agent.critic_terms(b, 0.4)
+    ref_pred, ref_y = reference_terms(agent, b, 0.4, ablation)
+    assert torch.allclose(y, ref_y, atol=1e-5)
+    assert torch.allclose(pred, ref_pred, atol=1e-5)
+
+
+@pytest.mark.parametrize("ablation,changes", [("reward", "target"), ("next_state", "target"),
+                                              ("action", "prediction")])
+def test_each_ablation_changes_only_its_term(ablation, changes):
+    full, abl = make(MAVE), make(MAVE, ablation=ablation)
+    b = batch()
+    pred_f, y_f = full.critic_terms(b, 0.4)
+    pred_a, y_a = abl.critic_terms(b, 0.4)
+    if changes == "target":
+        assert torch.equal(pred_f, pred_a) and not torch.allclose(y_f, y_a)
+    else:
+        assert torch.equal(y_f, y_a) and not torch.allclose(pred_f, pred_a)
+    # at k = 0 the model part vanishes, so no ablation changes anything
+    assert torch.equal(full.critic_terms(b, 0.0)[1], abl.critic_terms(b, 0.0)[1])
+
+
+def test_mave_at_k1_is_finite_and_update_trains_all_parts():
+    agent = make(MAVE)
+    b = batch()
+    pred, y = agent.critic_terms(b, 1.0)
+    assert torch.isfinite(pred).all() and torch.isfinite(y).all()
+    before = {n: [p.clone() for p in m.parameters()] for n, m in
+              [("actor", agent.actor), ("critic", agent.critic), ("transition", agent.transition),
+               ("reward", agent.reward), ("critic_target", agent.critic_target)]}
+    out = agent.update(b, 1.0)
+    assert set(out) == {"critic_loss", "actor_loss", "transition_loss", "reward_loss"}
+    for name, params in before.items():
+        module = getattr(agent, name)
+        assert any(not torch.equal(p0, p1) for p0, p1 in zip(params, module.parameters())), name
+
+
+def test_actor_step_leaves_critic_untouched():
+    agent = make(SAC)
+    critic_before = [p.clone() for p in agent.critic.parameters()]
+    loss = agent.policy_loss(batch())
+    agent.actor_opt.zero_grad()
+    loss.backward()
+    assert all(p.grad is None for p in agent.critic.parameters())
+    assert all(torch.equal(a, b) for a, b in zip(critic_before, agent.critic.parameters()))
+
+
+def test_dynamics_update_follows_eq8_and_eq10():
+    agent = make(MAVE)
+    s, a = batch(64).s, batch(64).a
+    # a learnable world: s' = s + (a, 0), r = s_0 - a_1
+    b = Batch(s, a, s[:, 0] - a[:, 1], s + torch.cat([a, torch.zeros(64, 1)], 1), torch.ones(64))
+    first = None
+    for _ in range(200):
+        out = agent.update_model(b)
+        first = first or (out["transition_loss"].item(), out["reward_loss"].item())
+    last = (out["transition_loss"].item(), out["reward_loss"].item())
+    assert last[0] < 0.6 * first[0] and last[1] < 0.6 * first[1]
+    delta, _ = agent.transition(b.s, b.a)
+    assert out["transition_loss"].item() == pytest.approx(
+        losses.transition_loss(b.s, delta, b.s_next).item(), rel=0.05)

@@ -1,0 +1,44 @@
+"""Bad input: one clear line, a non-zero exit, nothing written (DESIGN 8)."""
+import subprocess
+import sys
+
+import pytest
+
+
+def mave(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "sweeps.cli", "run", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--algo", "nope"], "unknown algorithm 'nope'"),
+    (["--env", "Nope-v0"], "unknown environment 'Nope-v0'"),
+    (["--set", "hidden"], "--set takes key=value"),
+    (["--set", "nope=1"], "unknown config key 'nope'"),
+    (["--set", "hidden=abc"], "'hidden' takes a whole number"),
+    (["--set", "k_schedule=cubic"], "'k_schedule' takes one of"),
+    (["--profile", "huge"], "unknown profile 'huge'"),
+    (["--seed", "x"], "SEED and STEPS take whole numbers"),
+])
+def test_bad_input_fails_with_one_line_and_writes_nothing(tmp_path, args, needle):
+    res = mave("--profile", "smoke", *args, "--results", str(tmp_path / "results"), cwd=tmp_path)
+    assert res.returncode == 2
+    lines = [line for line in res.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ") and needle in lines[0], res.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_unwritable_results(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    res = mave("--profile", "smoke", "--results", str(blocker / "results"), cwd=tmp_path)
+    assert res.returncode == 2 and "cannot be written" in res.stderr
+    assert blocker.read_text() == "not a folder"
+
+
+def test_changed_settings_refuse_an_existing_run_folder(tmp_path):
+    from sweeps.cli import run_one
+    from mave.errors import RunFolderError
+    run_one("sac", "Pendulum-v1", 0, "smoke", 200, [], tmp_path)
+    with pytest.raises(RunFolderError, match="other settings"):
+        run_one("sac", "Pendulum-v1", 0, "smoke", 200, ["hidden=32"], tmp_path)

@@ -1,0 +1,110 @@
+"""Whole runs at the smoke profile: the files of DESIGN 4, the off-line phase, resume."""
+import csv
+import json
+
+import pytest
+
+from baselines.registry import AGENTS
+from mave.loop import Trainer
+from mave.runlog import COLUMNS
+from sweeps.cli import run_one
+from sweeps.spec import build_config, run_dir
+
+
+def read_rows(path):
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        return reader.fieldnames, list(reader)
+
+
+def test_mave_smoke_run_writes_the_contract(tmp_path):
+    folder = run_one("mave", "Hopper-v5", 0, "smoke", None, [], tmp_path)
+    assert folder == tmp_path / "smoke" / "mave" / "Hopper-v5" / "seed_0"
+    header, rows = read_rows(folder / "eval.csv")
+    assert header == COLUMNS
+    assert len(rows) >= 2
+    for col in ("k", "q_bias", "model_state_mse", "model_reward_mse", "return_mean"):
+        assert all(r[col] != "" for r in rows), col
+    assert rows[-1]["critic_loss"] != "" and rows[-1]["actor_loss"] != ""
+    assert [int(r["step"]) for r in rows] == [200, 400, 600]
+    assert (folder / "DONE").exists()
+    meta = json.loads((folder / "config.json").read_text())
+    assert meta["config"]["algo"] == "mave" and meta["config"]["hidden"] == 64
+    assert meta["versions"]["torch"]
+    # a finished run is not trained again
+    mtime = (folder / "eval.csv").stat().st_mtime_ns
+    run_one("mave", "Hopper-v5", 0, "smoke", None, [], tmp_path)
+    assert (folder / "eval.csv").stat().st_mtime_ns == mtime
+
+
+def test_sac_leaves_model_columns_empty(tmp_path):
+    folder = run_one("sac", "Hopper-v5", 0, "smoke", 400, [], tmp_path)
+    _, rows = read_rows(folder / "eval.csv")
+    assert all(r["model_state_mse"] == r["model_reward_mse"] == r["k"] == "" for r in rows)
+    assert all(r["q_bias"] != "" for r in rows)
+
+
+@pytest.mark.parametrize("algo", ["mave-r", "mave-p", "mave-q"])
+def test_ablations_run(tmp_path, algo):
+    folder = run_one(algo, "Hopper-v5", 0, "smoke", 400, [], tmp_path)
+    _, rows = read_rows(folder / "eval.csv")
+    assert len(rows) == 2 and rows[-1]["critic_loss"] != ""
+
+
+class CountingEnv:
+    """Counts the steps of the training env it wraps."""
+
+    def __init__(self, env):
+        self.env, self.steps = env, 0
+
+    def __getattr__(self, name):
+        return getattr(self.env, name)
+
+    def step(self, action):
+        self.steps += 1
+        return self.env.step(action)
+
+
+def test_offline_phase_adds_nothing_and_steps_no_env(tmp_path):
+    cfg = build_config("mave-offline", "Hopper-v5", 0, "smoke")
+    trainer = Trainer(cfg, run_dir(tmp_path, cfg), AGENTS[cfg.agent])
+    trainer.env = CountingEnv(trainer.env)
+    trainer.run()
+    assert trainer.env.steps == cfg.t1
+    assert trainer.buffer.size == cfg.t1
+    assert trainer.agent.updates == cfg.total_steps - cfg.warmup_steps
+    _, rows = read_rows(run_dir(tmp_path, cfg) / "eval.csv")
+    assert [r["phase"] for r in rows] == ["online", "online", "offline"]
+    assert float(rows[-1]["k"]) == 1.0
+
+
+VOLATILE = {"wall_time_s", "sps"}
+
+
+def test_killed_run_resumes_with_the_same_rows(tmp_path, monkeypatch):
+    sets = ["eval_interval=100", "checkpoint_every=200"]
+    whole = run_one("mave", "Hopper-v5", 0, "smoke", None, sets, tmp_path / "whole")
+    _, expected = read_rows(whole / "eval.csv")
+
+    calls = {"n": 0}
+    original = Trainer.evaluate_and_log
+
+    def dies_at_sixth(self):
+        calls["n"] += 1
+        if calls["n"] == 6:  # rows 100..500 written, the checkpoint just after 400
+            raise KeyboardInterrupt
+        original(self)
+
+    monkeypatch.setattr(Trainer, "evaluate_and_log", dies_at_sixth)
+    with pytest.raises(KeyboardInterrupt):
+        run_one("mave", "Hopper-v5", 0, "smoke", None, sets, tmp_path / "cut")
+    cut = run_dir(tmp_path / "cut", build_config("mave", "Hopper-v5", 0, "smoke"))
+    _, partial = read_rows(cut / "eval.csv")
+    assert len(partial) == 5 and not (cut / "DONE").exists()
+
+    monkeypatch.setattr(Trainer, "evaluate_and_log", original)
+    run_one("mave", "Hopper-v5", 0, "smoke", None, sets, tmp_path / "cut")
+    _, resumed = read_rows(cut / "eval.csv")
+    assert len(resumed) == len(expected) == 6
+    strip = lambda rows: [{k: v for k, v in r.items() if k not in VOLATILE} for r in rows]  # noqa: E731
+    assert strip(resumed) == strip(expected)

@@ -15,8 +15,11 @@ PROFILE ?= paper
 STEPS ?=
 SET ?=
 RESULTS ?= results
+FIGURES ?= paper_figures
+# figures take PROFILE only when it was given; else the one profile the results hold
+PROFILE_GIVEN = $(if $(filter command line environment,$(origin PROFILE)),--profile "$(PROFILE)")
 
-.PHONY: install test test-fast run
+.PHONY: install test test-fast run figures
 
 install: $(VENV)/.installed
 
@@ -37,6 +40,9 @@ test: install
 
 test-fast: install
 	$(PY) -m pytest -n 2 -q -m "not slow"
+
+figures: install
+	@$(PY) -m analysis --results "$(RESULTS)" --figures "$(FIGURES)" $(PROFILE_GIVEN)
 
 run: install
 	@$(VENV)/bin/mave run --algo "$(ALGO)" --env "$(ENV)" --seed "$(SEED)" --profile "$(PROFILE)" \

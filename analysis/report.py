@@ -1,0 +1,90 @@
+"""`make figures`: every figure and the statistics, from the CSVs that exist; trains nothing."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import figures, stats
+from .load import load_runs
+
+
+def choose_profile(results: Path, profile: str | None) -> str | None:
+    """The profile to draw: the one asked for, else the only one there is."""
+    if profile:
+        return profile
+    present = sorted({p.relative_to(results).parts[0] for p in results.rglob("eval.csv")
+                      if len(p.relative_to(results).parts) >= 5})
+    if len(present) > 1:
+        raise ValueError(f"{results} holds the profiles {', '.join(present)}; choose one with PROFILE=")
+    return present[0] if present else None
+
+
+def markdown(df: pd.DataFrame, digits: int = 1) -> str:
+    """A DataFrame as a GitHub Markdown table (pandas' to_markdown needs tabulate)."""
+    def cell(v):
+        if isinstance(v, tuple):
+            return "[" + ", ".join(cell(x) for x in v) + "]"
+        if isinstance(v, (float, np.floating)):
+            return "" if np.isnan(v) else f"{v:.{digits}f}"
+        return str(v)
+    lines = ["| " + " | ".join(df.columns) + " |", "|" + "---|" * len(df.columns)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join(lines)
+
+
+def write_stats(df: pd.DataFrame, out: Path, profile: str) -> list[Path]:
+    finals = stats.final_returns(df)
+    summary = stats.summary_table(finals)
+    improvement = stats.improvement_table(finals)
+    aggregate = stats.aggregate_table(finals)
+    out.mkdir(parents=True, exist_ok=True)
+    summary.to_csv(out / "stats.csv", index=False)
+    improvement.to_csv(out / "stats_improvement.csv", index=False)
+    text = [f"# Final-return statistics ({profile or 'all'} profile)", "",
+            "Final return: a run's mean evaluation return over its last 10% of evaluations. "
+            "Intervals: 95% percentile bootstrap, 2000 resamples, stratified by task. "
+            "IQM: mean of the middle 50% of runs.", "",
+            "## Per task and algorithm", "", markdown(summary), "",
+            "## Probability that MAVE's final return beats each baseline's", "",
+            markdown(improvement, 3) if not improvement.empty else "(no task where both ran)", "",
+            "## Aggregate over tasks", "",
+            "Scores are min-max normalised per task by the lowest and highest final return of any "
+            "run there (the paper gives no reference scores), then pooled.", "",
+            markdown(aggregate, 3) if not aggregate.empty else "(no runs)", ""]
+    (out / "stats.md").write_text("\n".join(text))
+    return [out / "stats.md", out / "stats.csv", out / "stats_improvement.csv"]
+
+
+def render_all(results: Path, out: Path, profile: str | None = None) -> tuple[pd.DataFrame, list[Path]]:
+    """Load the runs of one profile, then write every figure and table; returns both."""
+    results, out = Path(results), Path(out)
+    profile = choose_profile(results, profile)
+    df = load_runs(results, profile)
+    written = figures.figure2(df, out, profile or "")
+    written += figures.figure4(df, out, profile or "")
+    written += figures.mechanism(df, out, profile or "")
+    written += write_stats(df, out, profile or "")
+    return df, written
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m analysis", description=__doc__)
+    parser.add_argument("--results", default="results")
+    parser.add_argument("--figures", default="paper_figures")
+    parser.add_argument("--profile", default=None)
+    args = parser.parse_args(argv)
+    try:
+        df, written = render_all(Path(args.results), Path(args.figures), args.profile)
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
+    n = 0 if df.empty else df.groupby(["algo", "env", "seed"]).ngroups
+    print(f"drew {n} runs from {args.results} into {args.figures}: " + ", ".join(p.name for p in written))
+
+
+if __name__ == "__main__":
+    main()

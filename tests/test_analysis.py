@@ -1,0 +1,149 @@
+"""Analysis on synthetic CSVs with known values."""
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis import figures, stats
+from analysis.load import COLUMNS, SkippedFile, load_runs
+from analysis.report import render_all
+from synthetic import write_run
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_columns_match_the_writer():
+    from mave.runlog import COLUMNS as WRITER
+    assert COLUMNS == WRITER
+
+
+def test_loader_reads_runs_and_names_a_corrupt_file(tmp_path):
+    write_run(tmp_path, "mave", "Hopper-v5", 0, [500, 1000], [1.0, 2.0])
+    write_run(tmp_path, "sac", "Hopper-v5", 0, [500, 1000], [3.0, 4.0])
+    bad = write_run(tmp_path, "sac", "Hopper-v5", 1, [500, 1000], [3.0, 4.0])
+    bad.write_text(bad.read_text()[:-25])  # cut mid-row, as a half-written file would be
+    wrong = write_run(tmp_path, "td3", "Hopper-v5", 0, [500], [1.0])
+    wrong.write_text("a,b\n1,2\n")
+    with pytest.warns(SkippedFile) as caught:
+        df = load_runs(tmp_path)
+    named = " ".join(str(w.message) for w in caught)
+    assert str(bad) in named and str(wrong) in named
+    assert sorted(df["algo"].unique()) == ["mave", "sac"]
+    assert set(df["profile"]) == {"smoke"} and len(df) == 4
+    assert load_runs(tmp_path, profile="paper").empty
+
+
+def test_seed_band_mean_and_sd():
+    df = pd.DataFrame({"seed": [0, 0, 1, 1], "step": [1, 2, 1, 2], "return_mean": [1.0, 2.0, 3.0, 6.0]})
+    band = figures.seed_band(df)
+    assert band["mean"].tolist() == [2.0, 4.0]
+    assert band["sd"].tolist() == pytest.approx([np.std([1, 3], ddof=1), np.std([2, 6], ddof=1)])
+    assert band["n"].tolist() == [2, 2]
+
+
+def test_seed_band_aligns_seeds_with_different_steps():
+    # seed 0 evaluated at 0, 10, 20; seed 1 at 0, 5, 10 (it stopped early)
+    df = pd.DataFrame({"seed": [0, 0, 0, 1, 1, 1], "step": [0, 10, 20, 0, 5, 10],
+                       "return_mean": [0.0, 10.0, 20.0, 0.0, 1.0, 2.0]})
+    band = figures.seed_band(df).set_index("step")
+    assert band.loc[5, "mean"] == pytest.approx((5.0 + 1.0) / 2)  # seed 0 interpolated at 5
+    assert band.loc[20, "n"] == 1 and band.loc[20, "mean"] == 20.0  # never extrapolated
+
+
+def test_final_return_window():
+    df = pd.DataFrame({"profile": "p", "algo": "a", "env": "E", "seed": 0,
+                       "step": np.arange(1, 21), "return_mean": np.arange(1.0, 21.0)})
+    finals = stats.final_returns(df)
+    assert finals["final_return"].item() == pytest.approx((19 + 20) / 2)  # last 10% of 20 evaluations
+    assert stats.final_returns(df.iloc[:3])["final_return"].item() == 3.0  # at least one
+
+
+def test_iqm_and_probability_of_improvement():
+    assert stats.iqm(np.array([0.0, 1.0, 2.0, 100.0])) == pytest.approx(1.5)
+    assert stats.iqm(np.arange(8.0)) == pytest.approx(np.mean([2, 3, 4, 5]))
+    assert stats.probability_of_improvement(np.array([2.0, 3.0]), np.array([1.0, 2.0])) == pytest.approx(0.875)
+
+
+def test_bootstrap_interval_covers_and_narrows():
+    rng = np.random.default_rng(1)
+    x = rng.normal(5.0, 1.0, 200)
+    lo, hi = stats.stratified_bootstrap_ci([x], lambda s: s[0].mean())
+    assert lo < x.mean() < hi and hi - lo < 0.5
+    const = stats.stratified_bootstrap_ci([np.full(5, 2.0)], lambda s: s[0].mean())
+    assert const == (2.0, 2.0)
+
+
+def test_normalised_scores_per_task():
+    finals = pd.DataFrame({"env": ["A", "A", "B", "B"], "algo": ["x", "y", "x", "y"],
+                           "final_return": [0.0, 10.0, 100.0, 300.0]})
+    assert stats.normalised(finals)["score"].tolist() == [0.0, 1.0, 0.0, 1.0]
+
+
+def synthetic_results(root):
+    steps = list(range(500, 5001, 500))
+    for seed in range(3):
+        write_run(root, "mave", "Hopper-v5", seed, steps, [s / 10 + seed for s in steps],
+                  q_bias=[1.0] * 10, model_state_mse=[0.1] * 10, model_reward_mse=[0.2] * 10, k=[0.5] * 10)
+        write_run(root, "sac", "Hopper-v5", seed, steps, [s / 20 + seed for s in steps], q_bias=[5.0] * 10)
+        write_run(root, "mave-offline", "Hopper-v5", seed, steps, [s / 10 for s in steps],
+                  phases=["online"] * 5 + ["offline"] * 5)
+        write_run(root, "mave-r", "Hopper-v5", seed, steps, [s / 30 for s in steps])
+
+
+def test_render_all_writes_every_figure_and_table(tmp_path):
+    synthetic_results(tmp_path / "results")
+    df, written = render_all(tmp_path / "results", tmp_path / "figs")
+    names = {p.name for p in written}
+    assert {"figure2.png", "figure2.pdf", "figure4.png", "figure4.pdf", "mechanism.png",
+            "mechanism.pdf", "stats.md", "stats.csv"} <= names
+    assert all((tmp_path / "figs" / n).stat().st_size > 0 for n in names)
+    table = pd.read_csv(tmp_path / "figs" / "stats.csv")
+    mave = table[table["algo"] == "mave"].iloc[0]
+    assert mave["runs"] == 3 and mave["mean"] == pytest.approx(500 + 1)  # final step 5000/10 + mean seed
+    improvement = pd.read_csv(tmp_path / "figs" / "stats_improvement.csv").set_index("baseline")
+    assert improvement.loc["sac", "p_improvement"] == 1.0
+
+
+def test_figure_with_no_runs_has_labelled_empty_panels(tmp_path):
+    df, written = render_all(tmp_path / "nothing", tmp_path / "figs")
+    assert df.empty and (tmp_path / "figs" / "figure2.png").exists()
+
+
+def test_offline_curve_starts_at_t1():
+    df = pd.DataFrame({"algo": "mave-offline", "env": "E", "seed": 0, "step": [1, 2, 3, 4],
+                       "phase": ["online", "online", "offline", "offline"], "return_mean": [0, 1, 2, 3.0]})
+    part, t1 = figures.offline_part(df)
+    assert t1 == 2 and part["step"].tolist() == [2, 3, 4]
+
+
+def test_analysis_never_imports_torch():
+    code = ("import sys, analysis.load, analysis.stats, analysis.figures, analysis.report; "
+            "sys.exit('torch' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", code], cwd=ROOT).returncode == 0
+
+
+def test_several_profiles_need_a_choice(tmp_path):
+    write_run(tmp_path, "mave", "Hopper-v5", 0, [500], [1.0], profile="smoke")
+    write_run(tmp_path, "mave", "Hopper-v5", 0, [500], [1.0], profile="demo")
+    with pytest.raises(ValueError, match="choose one with PROFILE"):
+        render_all(tmp_path, tmp_path / "figs")
+    df, _ = render_all(tmp_path, tmp_path / "figs", "demo")
+    assert set(df["profile"]) == {"demo"}
+
+
+def test_notebook_runs(tmp_path, monkeypatch):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    synthetic_results(tmp_path / "results")
+    nb = nbformat.read(ROOT / "analysis" / "explore.ipynb", as_version=4)
+    monkeypatch.setenv("MAVE_RESULTS", str(tmp_path / "results"))
+    monkeypatch.setenv("MAVE_FIGURES", str(tmp_path / "figs"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+                                resources={"metadata": {"path": str(ROOT)}}).execute()
+    assert (tmp_path / "figs" / "figure2.png").exists()

@@ -16,10 +16,20 @@ STEPS ?=
 SET ?=
 RESULTS ?= results
 FIGURES ?= paper_figures
+SEEDS ?=
+TASKS ?=
+ALGOS ?=
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+BACKEND ?= loky
+SCHEDULER ?=
+SWEEP_ARGS = --profile "$(PROFILE)" $(if $(SEEDS),--seeds "$(SEEDS)") $(if $(TASKS),--tasks "$(TASKS)") \
+	$(if $(ALGOS),--algos "$(ALGOS)") --jobs "$(JOBS)" --backend "$(BACKEND)" \
+	$(if $(SCHEDULER),--scheduler "$(SCHEDULER)") $(foreach s,$(SET),--set "$(s)") \
+	--results "$(RESULTS)" --figures "$(FIGURES)"
 # figures take PROFILE only when it was given; else the one profile the results hold
 PROFILE_GIVEN = $(if $(filter command line environment,$(origin PROFILE)),--profile "$(PROFILE)")
 
-.PHONY: install test test-fast run figures
+.PHONY: install test test-fast run figures figure2 ablations
 
 install: $(VENV)/.installed
 
@@ -27,12 +37,12 @@ $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	@if nvidia-smi -L >/dev/null 2>&1 || [ "$$(uname -s)" = Darwin ]; then \
 		echo "installing torch $(TORCH_VERSION) (default build: GPU found, or macOS)"; \
-		$(PIP) install "torch==$(TORCH_VERSION)"; \
+		$(PIP) install -q "torch==$(TORCH_VERSION)"; \
 	else \
 		echo "installing torch $(TORCH_VERSION)+cpu (no GPU found)"; \
-		$(PIP) install "torch==$(TORCH_VERSION)+cpu" --extra-index-url $(TORCH_CPU_INDEX); \
+		$(PIP) install -q "torch==$(TORCH_VERSION)+cpu" --extra-index-url $(TORCH_CPU_INDEX); \
 	fi
-	$(PIP) install -e ".[dev]"
+	$(PIP) install -q -e ".[dev]"
 	@touch $@
 
 test: install
@@ -40,6 +50,9 @@ test: install
 
 test-fast: install
 	$(PY) -m pytest -n 2 -q -m "not slow"
+
+figure2 ablations: install
+	@$(VENV)/bin/mave $@ $(SWEEP_ARGS)
 
 figures: install
 	@$(PY) -m analysis --results "$(RESULTS)" --figures "$(FIGURES)" $(PROFILE_GIVEN)

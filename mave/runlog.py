@@ -1,7 +1,9 @@
 """What a run writes (DESIGN 4): eval.csv, config.json, DONE; every file through temp + rename."""
 from __future__ import annotations
 
+import contextlib
 import csv
+import fcntl
 import io
 import json
 import math
@@ -9,7 +11,10 @@ import os
 import platform
 import subprocess
 import tempfile
+import time
 from pathlib import Path
+
+from .errors import RunFolderError
 
 COLUMNS = ["algo", "env", "seed", "step", "phase", "return_mean", "return_std", "return_min",
            "return_max", "length_mean", "k", "q_bias", "model_state_mse", "model_reward_mse",
@@ -108,3 +113,27 @@ def mark_done(run_dir: Path, summary: dict) -> None:
 
 def is_done(run_dir: Path) -> bool:
     return (Path(run_dir) / "DONE").exists()
+
+
+@contextlib.contextmanager
+def exclusive(run_dir: Path, wait_s: float = 30.0):
+    """Hold the run folder's lock, so two processes never train one run at once.
+
+    The kernel drops the lock when its holder dies, even by SIGKILL; waiting a little lets a
+    rerun start while a killed sweep's workers are still exiting.
+    """
+    Path(run_dir).mkdir(parents=True, exist_ok=True)
+    with open(Path(run_dir) / ".lock", "w") as handle:
+        deadline = time.monotonic() + wait_s
+        while True:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    raise RunFolderError(f"{run_dir} is being trained by another process") from None
+                time.sleep(0.5)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)

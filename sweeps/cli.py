@@ -38,18 +38,63 @@ def run_one(algo: str, env: str, seed: int, profile: str, steps: int | None, set
         print(f"{folder} is complete; nothing to do")
         return folder
     trainer = Trainer(cfg, folder, AGENTS[cfg.agent])
-    (folder / "error.txt").unlink(missing_ok=True)
-    try:
-        trainer.run()
-    except Exception:
-        runlog.atomic_write(folder / "error.txt", traceback.format_exc())
-        raise
+    with runlog.exclusive(folder):
+        if runlog.is_done(folder):  # finished by another process while this one waited
+            return folder
+        (folder / "error.txt").unlink(missing_ok=True)
+        try:
+            trainer.run()
+        except Exception:
+            runlog.atomic_write(folder / "error.txt", traceback.format_exc())
+            raise
     return folder
 
 
 def fail(message: str, code: int = 2):
     print(f"error: {message}", file=sys.stderr)
     sys.exit(code)
+
+
+def add_sweep_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--profile", default="paper")
+    p.add_argument("--seeds", default=None, help="0-9, 0,3,5 or 2 (default: the profile's, else the grid's)")
+    p.add_argument("--tasks", default=None, help="comma-separated env ids")
+    p.add_argument("--algos", default=None, help="comma-separated algorithm names")
+    p.add_argument("--jobs", default="2", help="parallel runs on the local backend")
+    p.add_argument("--backend", default="loky", choices=["loky", "dask"])
+    p.add_argument("--scheduler", default=None, help="dask scheduler address, e.g. tcp://host:8786")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--results", default="results")
+    p.add_argument("--figures", default="paper_figures")
+
+
+def sweep(grid: str, args) -> None:
+    """Train what the grid is missing, then render the figures from the CSVs."""
+    from mave.errors import ConfigError, EnvError
+
+    from . import runner
+
+    try:
+        jobs = int(args.jobs)
+        if jobs < 1:
+            raise ValueError
+    except ValueError:
+        fail(f"JOBS takes a whole number of at least 1, got {args.jobs!r}")
+    if args.backend == "dask" and not args.scheduler:
+        fail("BACKEND=dask needs SCHEDULER=tcp://host:port, the address of a running dask scheduler")
+    results = Path(args.results)
+    try:
+        plan = runner.plan(grid, args.profile, args.seeds, args.tasks, args.algos, args.sets, results)
+    except (ConfigError, EnvError) as err:
+        fail(str(err))
+    try:
+        outcomes = runner.run_sweep(plan, results, args.sets, jobs, args.backend, args.scheduler)
+    except KeyboardInterrupt:
+        sys.exit(130)
+    status = runner.report(outcomes)
+    from analysis.report import main as render
+    render(["--results", str(results), "--figures", args.figures, "--profile", args.profile])
+    sys.exit(status)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -66,23 +111,38 @@ def main(argv: list[str] | None = None) -> None:
     p_run.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                        help="override a config key (repeatable)")
     p_run.add_argument("--results", default="results")
+    add_sweep_args(sub.add_parser("figure2", help="Figure 2's grid: train what is missing, then draw"))
+    add_sweep_args(sub.add_parser("ablations", help="Figure 4's grid: train what is missing, then draw"))
+    p_grid = sub.add_parser("sweep", help="any grid of sweeps/grids/")
+    p_grid.add_argument("grid")
+    add_sweep_args(p_grid)
+    p_fig = sub.add_parser("figures", help="draw every figure from the CSVs there are; trains nothing")
+    p_fig.add_argument("--results", default="results")
+    p_fig.add_argument("--figures", default="paper_figures")
+    p_fig.add_argument("--profile", default=None)
     args = parser.parse_args(argv)
 
-    if args.verb == "run":
-        try:
-            seed = int(args.seed)
-            steps = int(args.steps) if args.steps not in (None, "") else None
-        except ValueError:
-            fail(f"SEED and STEPS take whole numbers, got SEED={args.seed!r} STEPS={args.steps!r}")
-        try:
-            folder = run_one(args.algo, args.env, seed, args.profile, steps, args.sets, Path(args.results))
-        except (ConfigError, EnvError, RunFolderError) as err:
-            fail(str(err))
-        except DivergedError as err:
-            fail(f"run diverged: {err}", code=1)
-        except KeyboardInterrupt:
-            fail("interrupted; the same command resumes from the last checkpoint", code=130)
-        print(f"wrote {folder / 'eval.csv'}")
+    if args.verb in ("figure2", "ablations", "sweep"):
+        sweep(args.grid if args.verb == "sweep" else args.verb, args)
+    if args.verb == "figures":
+        from analysis.report import main as render
+        render(["--results", args.results, "--figures", args.figures]
+               + (["--profile", args.profile] if args.profile else []))
+        return
+    try:
+        seed = int(args.seed)
+        steps = int(args.steps) if args.steps not in (None, "") else None
+    except ValueError:
+        fail(f"SEED and STEPS take whole numbers, got SEED={args.seed!r} STEPS={args.steps!r}")
+    try:
+        folder = run_one(args.algo, args.env, seed, args.profile, steps, args.sets, Path(args.results))
+    except (ConfigError, EnvError, RunFolderError) as err:
+        fail(str(err))
+    except DivergedError as err:
+        fail(f"run diverged: {err}", code=1)
+    except KeyboardInterrupt:
+        fail("interrupted; the same command resumes from the last checkpoint", code=130)
+    print(f"wrote {folder / 'eval.csv'}")
 
 
 if __name__ == "__main__":

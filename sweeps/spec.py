@@ -31,9 +31,30 @@ def profile_names() -> list[str]:
 
 
 def load_profile(name: str) -> dict:
+    """A profile's config keys, without its `sweep:` section (the default scope of a sweep)."""
+    return {k: v for k, v in _profile_file(name).items() if k != "sweep"}
+
+
+def profile_sweep_scope(name: str) -> dict:
+    """The profile's default `tasks` / `seeds` for a sweep, where it narrows the grid's."""
+    return _profile_file(name).get("sweep", {}) or {}
+
+
+def _profile_file(name: str) -> dict:
     path = PROFILES / f"{name}.yaml"
     if not path.exists():
         raise ConfigError(f"unknown profile '{name}'; choose one of: {', '.join(profile_names())}")
+    return _read_yaml(path)
+
+
+def grid_names() -> list[str]:
+    return sorted(p.stem for p in (HERE / "grids").glob("*.yaml"))
+
+
+def load_grid(name: str) -> dict:
+    path = HERE / "grids" / f"{name}.yaml"
+    if not path.exists():
+        raise ConfigError(f"unknown grid '{name}'; choose one of: {', '.join(grid_names())}")
     return _read_yaml(path)
 
 
@@ -56,8 +77,13 @@ def build_config(algo: str, env: str, seed: int, profile: str, steps: int | None
     return resolve(*layers)
 
 
+def run_folder(results: Path, profile: str, algo: str, env: str, seed: int) -> Path:
+    """DESIGN 4: <results>/<profile>/<algo>/<env>/seed_<n>/."""
+    return Path(results) / profile / algo / env / f"seed_{seed}"
+
+
 def run_dir(results: Path, cfg: Config) -> Path:
-    return Path(results) / cfg.profile / cfg.algo / cfg.env / f"seed_{cfg.seed}"
+    return run_folder(results, cfg.profile, cfg.algo, cfg.env, cfg.seed)
 
 
 def check_writable(results: Path) -> None:

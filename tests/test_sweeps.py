@@ -1,0 +1,143 @@
+"""The sweep runner: grids, SEEDS, skip and resume, isolated failures, dask, SIGKILL."""
+import csv
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from mave.errors import ConfigError
+from sweeps.runner import Job, plan, report, run_sweep
+from sweeps.seeds import parse_seeds
+
+ROOT = Path(__file__).resolve().parents[1]
+FAST = ["eval_interval=100", "eval_episodes=1", "qbias_episodes=1"]
+
+
+def test_parse_seeds():
+    assert parse_seeds("0-9") == list(range(10))
+    assert parse_seeds("0,3,5") == [0, 3, 5]
+    assert parse_seeds("2") == [2]
+    assert parse_seeds("1-2,2,7") == [1, 2, 7]
+    for bad in ("9-0", "a", "1-", "-3", ""):
+        with pytest.raises(ConfigError):
+            parse_seeds(bad)
+
+
+def test_grid_expansion(tmp_path):
+    p = plan("figure2", "smoke", "0-1", "Hopper-v5,Walker2d-v5", None, [], tmp_path)
+    algos = sorted({j.algo for j in p.jobs})
+    assert len(p.jobs) == len(algos) * 2 * 2
+    assert {"mave", "sac", "mave-offline"} <= set(algos)
+    assert Job("mave", "Walker2d-v5", 1, "smoke") in p.jobs
+    p = plan("ablations", "smoke", None, None, None, [], tmp_path)  # the grid's own tasks and seeds
+    assert len(p.jobs) == 4 * 5 * 10 and not p.skipped_algos
+    p = plan("figure2", "smoke", "3", "Hopper-v5", "sac,mave", [], tmp_path)
+    assert [j.algo for j in p.jobs] == ["sac", "mave"]
+
+
+@pytest.mark.parametrize("kwargs,needle", [
+    ({"seeds": "9-0"}, "SEEDS"), ({"seeds": "a"}, "SEEDS"), ({"tasks": "Nope-v0"}, "unknown environment"),
+    ({"algos": "nope"}, "unknown algorithm"), ({"profile": "huge"}, "unknown profile"),
+])
+def test_bad_sweep_input_fails_before_any_job(tmp_path, kwargs, needle):
+    args = ["figure2", "--profile", kwargs.get("profile", "smoke"), "--seeds", kwargs.get("seeds", "0"),
+            "--tasks", kwargs.get("tasks", "Hopper-v5"), "--results", str(tmp_path / "r"),
+            "--figures", str(tmp_path / "f")]
+    if "algos" in kwargs:
+        args += ["--algos", kwargs["algos"]]
+    res = subprocess.run([sys.executable, "-m", "sweeps.cli", *args], capture_output=True, text=True,
+                         cwd=ROOT, timeout=120)
+    assert res.returncode == 2
+    lines = [line for line in res.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and needle in lines[0], res.stderr
+    assert not (tmp_path / "r").exists() and not (tmp_path / "f").exists()
+
+
+def rows(folder):
+    with open(folder / "eval.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_skip_finished_resume_partial_and_isolate_a_failure(tmp_path):
+    results = tmp_path / "r"
+    p = plan("figure2", "smoke", "0-1", "Pendulum-v1", "sac", FAST, results)
+    # seed 1's folder holds a run with other settings: that job fails, seed 0 goes on
+    blocked = p.jobs[1].folder(results)
+    blocked.mkdir(parents=True)
+    (blocked / "config.json").write_text(json.dumps({"config": {"hidden": 1}}))
+    outcomes = run_sweep(p, results, FAST, jobs=2)
+    assert sorted(o["status"] for o in outcomes) == ["done", "failed"]
+    assert report(outcomes) == 1
+    assert "other settings" in (blocked / "error.txt").read_text()
+    assert (p.jobs[0].folder(results) / "DONE").exists()
+    assert (p.jobs[0].folder(results) / "run.log").read_text().count("---") == 1
+    # a rerun trains only what is missing: nothing for the finished run
+    (blocked / "config.json").unlink()
+    mtime = (p.jobs[0].folder(results) / "eval.csv").stat().st_mtime_ns
+    outcomes = run_sweep(p, results, FAST, jobs=2)
+    assert [str(o["job"]) for o in outcomes] == [str(p.jobs[1])] and outcomes[0]["status"] == "done"
+    assert (p.jobs[0].folder(results) / "eval.csv").stat().st_mtime_ns == mtime
+    assert run_sweep(p, results, FAST, jobs=2) == []
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_two_job_sweep_on_a_dask_cluster(tmp_path):
+    pytest.importorskip("distributed")
+    port = free_port()
+    bin_dir = Path(sys.executable).parent
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)}
+    scheduler = subprocess.Popen([str(bin_dir / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                  "--no-dashboard"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    workers = subprocess.Popen([str(bin_dir / "dask"), "worker", f"tcp://127.0.0.1:{port}", "--nworkers", "2",
+                                "--nthreads", "1", "--no-dashboard"], env=env, cwd=tmp_path,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        from distributed import Client
+        with Client(f"tcp://127.0.0.1:{port}", timeout=60) as probe:
+            probe.wait_for_workers(2, timeout=120)  # both, so joblib sees two threads
+        results = tmp_path / "r"
+        p = plan("figure2", "smoke", "0-1", "Pendulum-v1", "sac", FAST, results)
+        outcomes = run_sweep(p, results, FAST, backend="dask", scheduler=f"tcp://127.0.0.1:{port}")
+        assert sorted(o["status"] for o in outcomes) == ["done", "done"]
+        pids = {rows(j.folder(results)) and (j.folder(results) / "run.log").read_text().split("pid ")[1].split()[0]
+                for j in p.jobs}
+        assert os.getpid() not in {int(x) for x in pids}  # trained on the workers, not here
+    finally:
+        for proc in (workers, scheduler):
+            proc.terminate()
+            proc.wait(timeout=30)
+
+
+def test_sigkilled_sweep_reruns_to_each_row_once(tmp_path):
+    results = tmp_path / "r"
+    sets = ["--set", "eval_interval=50", "--set", "eval_episodes=1", "--set", "qbias_episodes=1"]
+    cmd = [sys.executable, "-m", "sweeps.cli", "figure2", "--profile", "smoke", "--seeds", "0-1",
+           "--tasks", "Pendulum-v1", "--algos", "sac,mave", "--jobs", "2", "--results", str(results),
+           "--figures", str(tmp_path / "f"), *sets]
+    sweep = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(results.rglob("DONE")):
+        time.sleep(0.2)
+    assert sweep.poll() is None, "the sweep ended before it could be killed"
+    os.kill(sweep.pid, signal.SIGKILL)
+    sweep.wait()
+    before = len(list(results.rglob("DONE")))
+    assert before < 4
+    res = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    folders = [f.parent for f in results.rglob("DONE")]
+    assert len(folders) == 4
+    for folder in folders:
+        steps = [int(r["step"]) for r in rows(folder)]
+        assert steps == list(range(50, 601, 50)), folder

@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from . import losses
-from .buffer import Batch
+from .buffer import Batch, ReplayBuffer
 from .config import Config
 from .nets import GaussianPolicy, RewardModel, TransitionModel, TwinCritic
 
@@ -65,6 +65,13 @@ class ActorCritic:
                       torch.as_tensor(a, dtype=torch.float32, device=self.device))
         return q.min(0).values.cpu().numpy()
 
+    # data ------------------------------------------------------------------------------------
+    def prepare(self, t: int, buffer: ReplayBuffer, generator: torch.Generator) -> None:
+        """Called before the updates of step t; model-based baselines train and roll out here."""
+
+    def sample_batch(self, buffer: ReplayBuffer, batch_size: int, generator: torch.Generator) -> Batch:
+        return buffer.sample(batch_size, generator)
+
     # one iteration --------------------------------------------------------------------------
     def update(self, batch: Batch, k: float) -> dict[str, torch.Tensor]:
         """Algorithm 1 lines 10-14; returns detached losses (no host sync)."""
@@ -82,12 +89,19 @@ class ActorCritic:
             self.actor_opt.step()
             out["actor_loss"] = loss_a.detach()
         out.update(self.update_model(batch))
+        if self.targets_due():
+            self.update_targets()
+        self.updates += 1
+        return out
 
+    def targets_due(self) -> bool:
+        return True
+
+    def update_targets(self) -> None:
+        """Line 14: w' <- tau_c w + (1 - tau_c) w'; the actor's target likewise when tau_a < 1."""
         losses.soft_update(self.critic_target, self.critic, self.cfg.tau_critic)
         if self.actor_target is not self.actor:
             losses.soft_update(self.actor_target, self.actor, self.cfg.tau_actor)
-        self.updates += 1
-        return out
 
     def critic_terms(self, batch: Batch, k: float) -> tuple[torch.Tensor, torch.Tensor]:
         raise NotImplementedError

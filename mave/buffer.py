@@ -37,6 +37,20 @@ class ReplayBuffer:
         self.ptr = (i + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
+    def add_batch(self, s: torch.Tensor, a: torch.Tensor, r: torch.Tensor, s_next: torch.Tensor,
+                  terminated: torch.Tensor) -> None:
+        """Append many transitions at once (model rollouts), overwriting the oldest when full."""
+        n = len(s)
+        if n > self.capacity:
+            s, a, r, s_next, terminated = s[-self.capacity:], a[-self.capacity:], r[-self.capacity:], \
+                s_next[-self.capacity:], terminated[-self.capacity:]
+            n = self.capacity
+        idx = (self.ptr + torch.arange(n, device=self.device)) % self.capacity
+        self.s[idx], self.a[idx], self.r[idx], self.s_next[idx] = s, a, r, s_next
+        self.not_done[idx] = 1.0 - terminated.float()
+        self.ptr = int((self.ptr + n) % self.capacity)
+        self.size = min(self.size + n, self.capacity)
+
     def sample(self, batch_size: int, generator: torch.Generator) -> Batch:
         idx = torch.randint(0, self.size, (batch_size,), generator=generator, device=self.device)
         return Batch(self.s[idx], self.a[idx], self.r[idx], self.s_next[idx], self.not_done[idx])

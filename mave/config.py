@@ -12,6 +12,7 @@ CHOICES = {
     "policy": ("gaussian", "squashed"),
     "ablation": ("none", "reward", "next_state", "action"),
     "device": ("cpu", "cuda"),
+    "brac_variant": ("policy", "value"),
 }
 
 
@@ -56,6 +57,25 @@ class Config:
     max_std: float = 1.0  # the half-width of the [-1, 1] action range (docs/REPRODUCTION.md)
     transition_sample: bool = False
     ablation: str = "none"
+    # baselines (DESIGN 6.14-6.16)
+    policy_delay: int = 2
+    target_noise: float = 0.2
+    target_noise_clip: float = 0.5
+    brac_variant: str = "policy"
+    brac_old_tau: float = 0.005
+    mbpo_ensemble: int = 7
+    mbpo_elites: int = 5
+    mbpo_train_every: int = 250
+    mbpo_rollouts_per_step: int = 400
+    mbpo_epoch_length: int = 1000
+    mbpo_retain_epochs: int = 1
+    mbpo_max_model_buffer: int = 2_000_000  # MBPO's own sizing needs ~22 GB on Humanoid
+    mbpo_schedule: str = ""  # "min_epoch,max_epoch,min_len,max_len"; empty: MBPO's per-task one
+    mbpo_real_ratio: float = 0.05
+    mbpo_holdout_frac: float = 0.2
+    mbpo_holdout_max: int = 5000
+    mbpo_patience: int = 5
+    mbpo_max_updates: int = 5000
     # measurements (DESIGN 4)
     qbias_every: int = 1
     qbias_episodes: int = 2

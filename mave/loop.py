@@ -49,8 +49,8 @@ class Trainer:
         self.t = 0
         self.episodes = 0
         self.obs = None  # None: the next collected step starts an episode
-        self.loss_sums: dict[str, torch.Tensor] = {}
-        self.loss_count = 0
+        self.loss_sums: dict[str, torch.Tensor] = {}  # summed on the device: no sync per update
+        self.loss_counts: dict[str, int] = {}
         self.wall_time = 0.0
         self.train_time = 0.0  # since the last evaluation, for sps
         self.steps_since_eval = 0
@@ -79,11 +79,12 @@ class Trainer:
 
     def learn(self, k: float) -> None:
         """Lines 8-14, `updates_per_step` times."""
+        self.agent.prepare(self.t, self.buffer, self.sampler)
         for _ in range(self.cfg.updates_per_step):
-            out = self.agent.update(self.buffer.sample(self.cfg.batch_size, self.sampler), k)
-            for name, value in out.items():
+            out = self.agent.update(self.agent.sample_batch(self.buffer, self.cfg.batch_size, self.sampler), k)
+            for name, value in out.items():  # TD3's actor loss comes every other update
                 self.loss_sums[name] = self.loss_sums.get(name, 0.0) + value
-            self.loss_count += 1
+                self.loss_counts[name] = self.loss_counts.get(name, 0) + 1
 
     def run(self) -> None:
         cfg = self.cfg
@@ -118,12 +119,10 @@ class Trainer:
 
     def evaluate_and_log(self) -> None:
         cfg = self.cfg
-        losses = {}
-        if self.loss_count:
-            losses = {n: float(v) / self.loss_count for n, v in self.loss_sums.items()}
-            bad = [n for n, v in losses.items() if not math.isfinite(v)]
-            if bad:
-                raise DivergedError(f"non-finite {', '.join(bad)} before step {self.t}")
+        losses = {n: float(v) / self.loss_counts[n] for n, v in self.loss_sums.items()}
+        bad = [n for n, v in losses.items() if not math.isfinite(v)]
+        if bad:
+            raise DivergedError(f"non-finite {', '.join(bad)} before step {self.t}")
         start = time.perf_counter()
         eval_index = self.t // cfg.eval_interval
         row = evaluate(self.agent, self.runner, cfg, eval_index)
@@ -136,7 +135,7 @@ class Trainer:
                    wall_time_s=round(self.wall_time, 3),
                    sps=round(self.steps_since_eval / self.train_time, 2) if self.train_time > 0 else None)
         self.log.append(row)
-        self.loss_sums, self.loss_count = {}, 0
+        self.loss_sums, self.loss_counts = {}, {}
         self.train_time, self.steps_since_eval = 0.0, 0
 
     # checkpoints -----------------------------------------------------------------------------
@@ -148,7 +147,7 @@ class Trainer:
                     "torch": torch.get_rng_state(), "sampler": self.sampler.get_state(),
                     "loop": self.rng.bit_generator.state,
                     "env": self.env.unwrapped.np_random.bit_generator.state},
-            "loss_sums": self.loss_sums, "loss_count": self.loss_count,
+            "loss_sums": self.loss_sums, "loss_counts": self.loss_counts,
             "wall_time": self.wall_time, "train_time": self.train_time,
             "steps_since_eval": self.steps_since_eval,
         }
@@ -172,7 +171,7 @@ class Trainer:
             # the reset that starts the next episode draws from this state, as it would have
             self.env.reset(seed=self.cfg.seed)
             self.env.unwrapped.np_random.bit_generator.state = rng["env"]
-        self.loss_sums, self.loss_count = state["loss_sums"], state["loss_count"]
+        self.loss_sums, self.loss_counts = state["loss_sums"], state["loss_counts"]
         self.wall_time, self.train_time = state["wall_time"], state["train_time"]
         self.steps_since_eval = state["steps_since_eval"]
         self.obs = None

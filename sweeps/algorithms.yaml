@@ -15,3 +15,9 @@ mave-q:              # Appendix I: buffer action a in place of a_bar in the curr
   ablation: action
 sac:
   agent: sac
+td3:
+  agent: td3
+brac:
+  agent: brac
+mbpo:
+  agent: mbpo

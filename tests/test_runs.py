@@ -108,3 +108,23 @@ def test_killed_run_resumes_with_the_same_rows(tmp_path, monkeypatch):
     assert len(resumed) == len(expected) == 6
     strip = lambda rows: [{k: v for k, v in r.items() if k not in VOLATILE} for r in rows]  # noqa: E731
     assert strip(resumed) == strip(expected)
+
+
+def test_diverging_run_stops_with_its_reason_and_no_garbage_row(tmp_path):
+    from mave.errors import DivergedError
+    with pytest.raises(DivergedError, match="non-finite"):
+        run_one("sac", "Pendulum-v1", 0, "smoke", None, ["lr_critic=1e30", "lr_actor=1e30"], tmp_path)
+    folder = tmp_path / "smoke" / "sac" / "Pendulum-v1" / "seed_0"
+    _, written = read_rows(folder / "eval.csv")
+    assert all(r["critic_loss"] in ("",) or float(r["critic_loss"]) < 1e30 for r in written)
+    assert "DivergedError" in (folder / "error.txt").read_text() and not (folder / "DONE").exists()
+
+
+@pytest.mark.parametrize("algo", ["td3", "brac", "mbpo"])
+def test_baselines_write_the_contract(tmp_path, algo):
+    folder = run_one(algo, "Hopper-v5", 0, "smoke", None, ["mbpo_rollouts_per_step=20"], tmp_path)
+    header, rows = read_rows(folder / "eval.csv")
+    assert header == COLUMNS and len(rows) == 3
+    model_cols = [r["model_state_mse"] != "" for r in rows]
+    assert all(model_cols) if algo == "mbpo" else not any(model_cols)
+    assert rows[-1]["actor_loss"] != "" and all(r["q_bias"] != "" for r in rows)

@@ -1,4 +1,5 @@
-# A 2-core laptop in under 30 minutes: short runs with smaller nets, learning visible on Hopper.
+# A 2-core laptop in under 30 minutes: Figure 2's six algorithms on Hopper, 2 seeds, 15k steps
+# with 128-unit nets and a CPU-sized MBPO model budget.
 total_steps: 15000
 t1: 10000
 warmup_steps: 1000
@@ -7,3 +8,8 @@ eval_interval: 1000
 eval_episodes: 5
 qbias_every: 2
 checkpoint_every: 5000
+mbpo_max_updates: 500
+mbpo_rollouts_per_step: 100
+sweep:
+  tasks: [Hopper-v5]
+  seeds: "0-1"

@@ -1,0 +1,206 @@
+"""MBPO-style baseline (Janner et al., 2019) on the shared core (DESIGN 6.15).
+
+A probabilistic ensemble of Gaussian nets, retrained every `mbpo_train_every` env steps on
+the replay buffer with a holdout set and early stopping; short branched rollouts from buffer
+states with a random elite per step; a model buffer; SAC updates on 5% real, 95% model data.
+"""
+from __future__ import annotations
+
+
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+from mave import losses
+from mave.buffer import Batch, ReplayBuffer
+
+from .sac import SAC
+
+# [min epoch, max epoch, min length, max length], epochs of 1000 steps: MBPO's configurations
+ROLLOUT_SCHEDULES = {"Hopper": (20, 150, 1, 15), "Walker2d": (20, 150, 1, 1),
+                     "HalfCheetah": (20, 150, 1, 1), "Ant": (20, 100, 1, 25), "Humanoid": (20, 300, 1, 20)}
+
+
+def rollout_length(epoch: int, schedule: tuple[int, int, int, int]) -> int:
+    """MBPO's linear schedule: min length until min epoch, rising to max length at max epoch."""
+    lo_epoch, hi_epoch, lo_len, hi_len = schedule
+    if epoch <= lo_epoch:
+        return lo_len
+    frac = min(1.0, (epoch - lo_epoch) / (hi_epoch - lo_epoch))
+    return int(lo_len + frac * (hi_len - lo_len))
+
+
+def task_schedule(env_id: str, override: str) -> tuple[int, int, int, int]:
+    if override:
+        return tuple(int(x) for x in override.split(","))  # type: ignore[return-value]
+    return ROLLOUT_SCHEDULES.get(env_id.split("-")[0], (20, 150, 1, 1))
+
+
+def not_terminated(env_id: str, s_next: torch.Tensor) -> torch.Tensor:
+    """The tasks' own termination rules on predicted next states (MBPO's static functions)."""
+    name = env_id.split("-")[0]
+    finite = torch.isfinite(s_next).all(-1)
+    z = s_next[:, 0]
+    if name == "Hopper":
+        angle = s_next[:, 1]
+        return finite & (s_next[:, 1:].abs() < 100).all(-1) & (z > 0.7) & (angle.abs() < 0.2)
+    if name == "Walker2d":
+        angle = s_next[:, 1]
+        return finite & (z > 0.8) & (z < 2.0) & (angle > -1.0) & (angle < 1.0)
+    if name == "Ant":
+        return finite & (z >= 0.2) & (z <= 1.0)
+    if name == "Humanoid":
+        return finite & (z > 1.0) & (z < 2.0)
+    return finite
+
+
+class GaussianEnsemble(nn.Module):
+    """E nets (s, a) -> N(mean, var) over (s' - s, r), with MBPO's soft-bounded log-variance."""
+
+    def __init__(self, members: int, obs_dim: int, act_dim: int, hidden: int):
+        super().__init__()
+        from mave.nets import BatchedMLP
+        self.out_dim = obs_dim + 1
+        self.net = BatchedMLP(members, obs_dim + act_dim, 2 * self.out_dim, hidden)
+        self.max_logvar = nn.Parameter(torch.full((self.out_dim,), 0.5))
+        self.min_logvar = nn.Parameter(torch.full((self.out_dim,), -10.0))
+        self.register_buffer("in_mean", torch.zeros(obs_dim + act_dim))
+        self.register_buffer("in_std", torch.ones(obs_dim + act_dim))
+
+    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        out = self.net((x - self.in_mean) / self.in_std)
+        mean, logvar = out[..., : self.out_dim], out[..., self.out_dim:]
+        logvar = self.max_logvar - F.softplus(self.max_logvar - logvar)
+        logvar = self.min_logvar + F.softplus(logvar - self.min_logvar)
+        return mean, logvar
+
+    def nll(self, x: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
+        """Gaussian negative log-likelihood per member, plus MBPO's log-variance bound penalty."""
+        mean, logvar = self(x)
+        per_member = (((mean - y).pow(2) * torch.exp(-logvar)) + logvar).mean((-1, -2))
+        return per_member.sum() + 0.01 * (self.max_logvar.sum() - self.min_logvar.sum())
+
+
+class MBPO(SAC):
+    uses_model = True
+
+    def __init__(self, cfg, obs_dim: int, act_dim: int):
+        super().__init__(cfg, obs_dim, act_dim)
+        self.ensemble = GaussianEnsemble(cfg.mbpo_ensemble, obs_dim, act_dim, cfg.hidden).to(self.device)
+        self.model_opt = torch.optim.Adam(self.ensemble.parameters(), lr=cfg.lr_dynamics)
+        self.elites = torch.arange(cfg.mbpo_elites, device=self.device)
+        self.schedule = task_schedule(cfg.env, cfg.mbpo_schedule)
+        capacity = cfg.mbpo_rollouts_per_step * cfg.mbpo_epoch_length * cfg.mbpo_retain_epochs \
+            * max(self.schedule[2], self.schedule[3])
+        self.model_buffer = ReplayBuffer(obs_dim, act_dim, min(capacity, cfg.mbpo_max_model_buffer), cfg.device)
+
+    # the model ---------------------------------------------------------------------------
+    def train_model(self, buffer: ReplayBuffer, generator: torch.Generator) -> None:
+        """Fit the ensemble on all real data, early-stopped on a holdout; keep the best elites."""
+        cfg = self.cfg
+        n = buffer.size
+        perm = torch.randperm(n, generator=generator, device=self.device)
+        n_hold = min(cfg.mbpo_holdout_max, int(cfg.mbpo_holdout_frac * n))
+        x = torch.cat([buffer.s[:n], buffer.a[:n]], -1)
+        y = torch.cat([buffer.s_next[:n] - buffer.s[:n], buffer.r[:n, None]], -1)
+        hold, train = perm[:n_hold], perm[n_hold:]
+        self.ensemble.in_mean.copy_(x[train].mean(0))
+        self.ensemble.in_std.copy_(x[train].std(0).clamp_min(1e-6))
+        best = self.holdout_mse(x[hold], y[hold])
+        stale, updates = 0, 0
+        members = cfg.mbpo_ensemble
+        while stale < cfg.mbpo_patience and updates < cfg.mbpo_max_updates:
+            # each member sees its own shuffle of the training set
+            order = torch.stack([train[torch.randperm(len(train), generator=generator, device=self.device)]
+                                 for _ in range(members)])
+            for i in range(0, len(train), cfg.batch_size):
+                idx = order[:, i: i + cfg.batch_size]
+                loss = self.ensemble.nll(x[idx], y[idx])
+                self.model_opt.zero_grad(set_to_none=True)
+                loss.backward()
+                self.model_opt.step()
+                updates += 1
+                if updates >= cfg.mbpo_max_updates:
+                    break
+            mse = self.holdout_mse(x[hold], y[hold])
+            improved = (best - mse) / best.clamp_min(1e-12) > 0.01
+            best = torch.where(improved, mse, best)
+            stale = 0 if bool(improved.any()) else stale + 1
+        self.elites = torch.argsort(self.holdout_mse(x[hold], y[hold]))[: cfg.mbpo_elites]
+
+    @torch.no_grad()
+    def holdout_mse(self, x: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
+        if len(x) == 0:
+            return torch.zeros(self.cfg.mbpo_ensemble, device=self.device)
+        mean, _ = self.ensemble(x)
+        return (mean - y).pow(2).mean((-1, -2))
+
+    @torch.no_grad()
+    def predict(self, s: torch.Tensor, a: torch.Tensor, generator: torch.Generator) -> tuple:
+        """One sampled step of a random elite per row: (s', r)."""
+        mean, logvar = self.ensemble(torch.cat([s, a], -1))
+        pick = self.elites[torch.randint(0, len(self.elites), (len(s),), generator=generator, device=self.device)]
+        rows = torch.arange(len(s), device=self.device)
+        mean, std = mean[pick, rows], (0.5 * logvar[pick, rows]).exp()
+        noise = torch.randn(mean.shape, generator=generator, device=self.device)
+        out = mean + std * noise
+        return s + out[:, :-1], out[:, -1]
+
+    @torch.no_grad()
+    def rollout(self, buffer: ReplayBuffer, t: int, generator: torch.Generator) -> None:
+        """Branched rollouts of the current policy in the model, from real states, into the model buffer."""
+        cfg = self.cfg
+        h = rollout_length(t // cfg.mbpo_epoch_length, self.schedule)
+        n = cfg.mbpo_rollouts_per_step * cfg.mbpo_train_every
+        s = buffer.s[torch.randint(0, buffer.size, (n,), generator=generator, device=self.device)]
+        for _ in range(h):
+            a = self.actor.sample(s)[0]
+            s_next, r = self.predict(s, a, generator)
+            alive = not_terminated(cfg.env, s_next)
+            self.model_buffer.add_batch(s, a, r, s_next, ~alive)
+            s = s_next[alive]
+            if len(s) == 0:
+                break
+
+    def prepare(self, t: int, buffer: ReplayBuffer, generator: torch.Generator) -> None:
+        if (t - self.cfg.warmup_steps) % self.cfg.mbpo_train_every == 0:
+            self.train_model(buffer, generator)
+            self.rollout(buffer, t, generator)
+
+    def sample_batch(self, buffer: ReplayBuffer, batch_size: int, generator: torch.Generator) -> Batch:
+        """`mbpo_real_ratio` of the batch from the real buffer, the rest from the model buffer."""
+        n_real = max(1, int(round(self.cfg.mbpo_real_ratio * batch_size)))
+        real = buffer.sample(n_real, generator)
+        if self.model_buffer.size == 0:
+            return buffer.sample(batch_size, generator)
+        fake = self.model_buffer.sample(batch_size - n_real, generator)
+        return Batch(*(torch.cat([x, y]) for x, y in zip(real, fake)))
+
+    @torch.no_grad()
+    def model_errors(self, s, a, r, s_next) -> tuple[float, float]:
+        """One-step MSE of the elites' mean prediction on transitions never trained on."""
+        dev = self.device
+        s, a, r, s_next = (torch.as_tensor(x, dtype=torch.float32, device=dev) for x in (s, a, r, s_next))
+        mean, _ = self.ensemble(torch.cat([s, a], -1))
+        mean = mean[self.elites].mean(0)
+        return (float((losses.predicted_next_state(s, mean[:, :-1]) - s_next).pow(2).mean()),
+                float((mean[:, -1] - r).pow(2).mean()))
+
+    def modules(self) -> dict[str, object]:
+        return {**super().modules(), "ensemble": self.ensemble, "model_opt": self.model_opt,
+                "model_buffer": self.model_buffer, "elites": _Elites(self)}
+
+
+class _Elites:
+    """The elite indices as a checkpointable object."""
+
+    def __init__(self, agent: MBPO):
+        self.agent = agent
+
+    def state_dict(self) -> dict:
+        return {"elites": self.agent.elites.clone()}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.agent.elites = state["elites"].to(self.agent.device)
+
+

@@ -29,7 +29,7 @@ SWEEP_ARGS = --profile "$(PROFILE)" $(if $(SEEDS),--seeds "$(SEEDS)") $(if $(TAS
 # figures take PROFILE only when it was given; else the one profile the results hold
 PROFILE_GIVEN = $(if $(filter command line environment,$(origin PROFILE)),--profile "$(PROFILE)")
 
-.PHONY: install test test-fast run figures figure2 ablations
+.PHONY: install test test-fast run figures figure2 ablations validate
 
 install: $(VENV)/.installed
 
@@ -53,6 +53,12 @@ test-fast: install
 
 figure2 ablations: install
 	@$(VENV)/bin/mave $@ $(SWEEP_ARGS)
+
+# our sac and td3 against Stable-Baselines3's (about an hour on 2 cores), into docs/VALIDATION.md
+validate: install
+	-@$(VENV)/bin/mave sweep validate --profile validate --jobs "$(JOBS)" --results "$(RESULTS)" \
+		--figures "$(FIGURES)/validate"
+	@$(PY) -m analysis.validation --results "$(RESULTS)" --out docs/VALIDATION.md
 
 figures: install
 	@$(PY) -m analysis --results "$(RESULTS)" --figures "$(FIGURES)" $(PROFILE_GIVEN)

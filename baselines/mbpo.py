@@ -57,7 +57,7 @@ def not_terminated(env_id: str, s_next: torch.Tensor) -> torch.Tensor:
 class GaussianEnsemble(nn.Module):
     """E nets (s, a) -> N(mean, var) over (s' - s, r), with MBPO's soft-bounded log-variance."""
 
-    def __init__(self, members: int, obs_dim: int, act_dim: int, hidden: int):
+    def __init__(self, members: int, obs_dim: int, act_dim: int, hidden: int, elites: int):
         super().__init__()
         from mave.nets import BatchedMLP
         self.out_dim = obs_dim + 1
@@ -66,6 +66,7 @@ class GaussianEnsemble(nn.Module):
         self.min_logvar = nn.Parameter(torch.full((self.out_dim,), -10.0))
         self.register_buffer("in_mean", torch.zeros(obs_dim + act_dim))
         self.register_buffer("in_std", torch.ones(obs_dim + act_dim))
+        self.register_buffer("elites", torch.arange(elites))  # the members used for prediction
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         out = self.net((x - self.in_mean) / self.in_std)
@@ -86,9 +87,9 @@ class MBPO(SAC):
 
     def __init__(self, cfg, obs_dim: int, act_dim: int):
         super().__init__(cfg, obs_dim, act_dim)
-        self.ensemble = GaussianEnsemble(cfg.mbpo_ensemble, obs_dim, act_dim, cfg.hidden).to(self.device)
+        self.ensemble = GaussianEnsemble(cfg.mbpo_ensemble, obs_dim, act_dim, cfg.hidden,
+                                         cfg.mbpo_elites).to(self.device)
         self.model_opt = torch.optim.Adam(self.ensemble.parameters(), lr=cfg.lr_dynamics)
-        self.elites = torch.arange(cfg.mbpo_elites, device=self.device)
         self.schedule = task_schedule(cfg.env, cfg.mbpo_schedule)
         capacity = cfg.mbpo_rollouts_per_step * cfg.mbpo_epoch_length * cfg.mbpo_retain_epochs \
             * max(self.schedule[2], self.schedule[3])
@@ -126,7 +127,7 @@ class MBPO(SAC):
             improved = (best - mse) / best.clamp_min(1e-12) > 0.01
             best = torch.where(improved, mse, best)
             stale = 0 if bool(improved.any()) else stale + 1
-        self.elites = torch.argsort(self.holdout_mse(x[hold], y[hold]))[: cfg.mbpo_elites]
+        self.ensemble.elites.copy_(torch.argsort(self.holdout_mse(x[hold], y[hold]))[: cfg.mbpo_elites])
 
     @torch.no_grad()
     def holdout_mse(self, x: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
@@ -139,7 +140,8 @@ class MBPO(SAC):
     def predict(self, s: torch.Tensor, a: torch.Tensor, generator: torch.Generator) -> tuple:
         """One sampled step of a random elite per row: (s', r)."""
         mean, logvar = self.ensemble(torch.cat([s, a], -1))
-        pick = self.elites[torch.randint(0, len(self.elites), (len(s),), generator=generator, device=self.device)]
+        elites = self.ensemble.elites
+        pick = elites[torch.randint(0, len(elites), (len(s),), generator=generator, device=self.device)]
         rows = torch.arange(len(s), device=self.device)
         mean, std = mean[pick, rows], (0.5 * logvar[pick, rows]).exp()
         noise = torch.randn(mean.shape, generator=generator, device=self.device)
@@ -182,25 +184,10 @@ class MBPO(SAC):
         dev = self.device
         s, a, r, s_next = (torch.as_tensor(x, dtype=torch.float32, device=dev) for x in (s, a, r, s_next))
         mean, _ = self.ensemble(torch.cat([s, a], -1))
-        mean = mean[self.elites].mean(0)
+        mean = mean[self.ensemble.elites].mean(0)
         return (float((losses.predicted_next_state(s, mean[:, :-1]) - s_next).pow(2).mean()),
                 float((mean[:, -1] - r).pow(2).mean()))
 
     def modules(self) -> dict[str, object]:
         return {**super().modules(), "ensemble": self.ensemble, "model_opt": self.model_opt,
-                "model_buffer": self.model_buffer, "elites": _Elites(self)}
-
-
-class _Elites:
-    """The elite indices as a checkpointable object."""
-
-    def __init__(self, agent: MBPO):
-        self.agent = agent
-
-    def state_dict(self) -> dict:
-        return {"elites": self.agent.elites.clone()}
-
-    def load_state_dict(self, state: dict) -> None:
-        self.agent.elites = state["elites"].to(self.agent.device)
-
-
+                "model_buffer": self.model_buffer}

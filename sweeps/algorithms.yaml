@@ -21,3 +21,7 @@ brac:
   agent: brac
 mbpo:
   agent: mbpo
+sb3-sac:             # Stable-Baselines3's SAC (squashed policy): compare with sac --set policy=squashed
+  agent: sb3-sac
+sb3-td3:
+  agent: sb3-td3

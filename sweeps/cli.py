@@ -25,8 +25,7 @@ def run_one(algo: str, env: str, seed: int, profile: str, steps: int | None, set
     cfg = build_config(algo, env, seed, profile, steps, parse_set(sets))
     check_writable(results)
     # torch loads only once the input is known good, so a mistake is answered at once
-    from baselines.registry import AGENTS
-    from mave.loop import Trainer
+    from baselines.registry import make_run
 
     folder = run_dir(results, cfg)
     previous = runlog.read_config(folder)
@@ -37,7 +36,7 @@ def run_one(algo: str, env: str, seed: int, profile: str, steps: int | None, set
     if runlog.is_done(folder):
         print(f"{folder} is complete; nothing to do")
         return folder
-    trainer = Trainer(cfg, folder, AGENTS[cfg.agent])
+    trainer = make_run(cfg, folder)
     with runlog.exclusive(folder):
         if runlog.is_done(folder):  # finished by another process while this one waited
             return folder

@@ -147,3 +147,19 @@ def test_notebook_runs(tmp_path, monkeypatch):
         nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
                                 resources={"metadata": {"path": str(ROOT)}}).execute()
     assert (tmp_path / "figs" / "figure2.png").exists()
+
+
+def test_validation_table_names_a_difference_beyond_noise(tmp_path):
+    from analysis.validation import write
+    steps = [1000, 2000]
+    for seed in range(3):
+        write_run(tmp_path, "sac", "Hopper-v5", seed, steps, [100.0, 1000.0 + seed], profile="validate",
+                  critic_loss=[1.0, 1.0])
+        write_run(tmp_path, "sb3-sac", "Hopper-v5", seed, steps, [100.0, 1000.5 + seed], profile="validate")
+        write_run(tmp_path, "td3", "Hopper-v5", seed, steps, [100.0, 200.0 + seed], profile="validate")
+        write_run(tmp_path, "sb3-td3", "Hopper-v5", seed, steps, [100.0, 900.0 + seed], profile="validate")
+    text = write(tmp_path, tmp_path / "VALIDATION.md", "make validate")
+    lines = {line.split("|")[2].strip(): line for line in text.splitlines() if line.startswith("| Hopper-v5 | ")
+             and "sb3" in line}
+    assert "no difference beyond noise" in lines["sac"]
+    assert "ours lower" in lines["td3"]

@@ -52,7 +52,8 @@ def test_elites_are_the_members_best_on_the_holdout():
         agent.ensemble.net.layers[-1].bias[3].fill_(50.0)
     agent.cfg = agent.cfg.replace(mbpo_max_updates=1)
     agent.train_model(buf, g)
-    assert len(agent.elites) == 5 and 0 not in agent.elites.tolist() and 3 not in agent.elites.tolist()
+    elites = agent.ensemble.elites.tolist()
+    assert len(elites) == 5 and 0 not in elites and 3 not in elites
 
 
 def test_training_lowers_holdout_error_and_rollouts_fill_the_model_buffer():

@@ -81,9 +81,10 @@ def test_offline_phase_adds_nothing_and_steps_no_env(tmp_path):
 VOLATILE = {"wall_time_s", "sps"}
 
 
-def test_killed_run_resumes_with_the_same_rows(tmp_path, monkeypatch):
-    sets = ["eval_interval=100", "checkpoint_every=200"]
-    whole = run_one("mave", "Hopper-v5", 0, "smoke", None, sets, tmp_path / "whole")
+@pytest.mark.parametrize("algo", ["mave", "mbpo"])
+def test_killed_run_resumes_with_the_same_rows(tmp_path, monkeypatch, algo):
+    sets = ["eval_interval=100", "checkpoint_every=200", "mbpo_rollouts_per_step=20", "mbpo_train_every=50"]
+    whole = run_one(algo, "Hopper-v5", 0, "smoke", None, sets, tmp_path / "whole")
     _, expected = read_rows(whole / "eval.csv")
 
     calls = {"n": 0}
@@ -97,13 +98,13 @@ def test_killed_run_resumes_with_the_same_rows(tmp_path, monkeypatch):
 
     monkeypatch.setattr(Trainer, "evaluate_and_log", dies_at_sixth)
     with pytest.raises(KeyboardInterrupt):
-        run_one("mave", "Hopper-v5", 0, "smoke", None, sets, tmp_path / "cut")
-    cut = run_dir(tmp_path / "cut", build_config("mave", "Hopper-v5", 0, "smoke"))
+        run_one(algo, "Hopper-v5", 0, "smoke", None, sets, tmp_path / "cut")
+    cut = run_dir(tmp_path / "cut", build_config(algo, "Hopper-v5", 0, "smoke"))
     _, partial = read_rows(cut / "eval.csv")
     assert len(partial) == 5 and not (cut / "DONE").exists()
 
     monkeypatch.setattr(Trainer, "evaluate_and_log", original)
-    run_one("mave", "Hopper-v5", 0, "smoke", None, sets, tmp_path / "cut")
+    run_one(algo, "Hopper-v5", 0, "smoke", None, sets, tmp_path / "cut")
     _, resumed = read_rows(cut / "eval.csv")
     assert len(resumed) == len(expected) == 6
     strip = lambda rows: [{k: v for k, v in r.items() if k not in VOLATILE} for r in rows]  # noqa: E731
@@ -120,7 +121,7 @@ def test_diverging_run_stops_with_its_reason_and_no_garbage_row(tmp_path):
     assert "DivergedError" in (folder / "error.txt").read_text() and not (folder / "DONE").exists()
 
 
-@pytest.mark.parametrize("algo", ["td3", "brac", "mbpo"])
+@pytest.mark.parametrize("algo", ["td3", "brac", "mbpo", "sb3-sac", "sb3-td3"])
 def test_baselines_write_the_contract(tmp_path, algo):
     folder = run_one(algo, "Hopper-v5", 0, "smoke", None, ["mbpo_rollouts_per_step=20"], tmp_path)
     header, rows = read_rows(folder / "eval.csv")

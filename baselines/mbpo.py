@@ -83,8 +83,6 @@ class GaussianEnsemble(nn.Module):
 
 
 class MBPO(SAC):
-    uses_model = True
-
     def __init__(self, cfg, obs_dim: int, act_dim: int):
         super().__init__(cfg, obs_dim, act_dim)
         self.ensemble = GaussianEnsemble(cfg.mbpo_ensemble, obs_dim, act_dim, cfg.hidden,

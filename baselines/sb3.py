@@ -21,7 +21,7 @@ from mave.evaluate import EpisodeRunner, evaluate
 class SB3View:
     """What our evaluation needs of an agent, read off an SB3 model."""
 
-    uses_model = False
+    has_k = False
 
     def __init__(self, model, soft: bool):
         self.model, self.soft = model, soft

@@ -21,7 +21,7 @@ from .nets import GaussianPolicy, RewardModel, TransitionModel, TwinCritic
 class ActorCritic:
     """A soft actor-critic with fixed alpha; subclasses define the critic's target."""
 
-    uses_model = False
+    has_k = False  # only MAVE's target has the weight k of Eq. (12)
     soft = True  # the critic includes the entropy bonus (for q_bias's Monte-Carlo return)
 
     def __init__(self, cfg: Config, obs_dim: int, act_dim: int):
@@ -144,7 +144,7 @@ class ActorCritic:
 class MAVE(ActorCritic):
     """MAVE: SAC whose critic target blends a one-step model prediction with weight k."""
 
-    uses_model = True
+    has_k = True
 
     def __init__(self, cfg: Config, obs_dim: int, act_dim: int):
         super().__init__(cfg, obs_dim, act_dim)

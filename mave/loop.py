@@ -130,7 +130,7 @@ class Trainer:
         offline = self.offline(self.t - 1)
         row.update(algo=cfg.algo, env=cfg.env, seed=cfg.seed, step=self.t,
                    phase="offline" if offline else "online",
-                   k=k_at(cfg, self.t, offline) if self.agent.uses_model else None,
+                   k=k_at(cfg, self.t, offline) if self.agent.has_k else None,
                    critic_loss=losses.get("critic_loss"), actor_loss=losses.get("actor_loss"),
                    wall_time_s=round(self.wall_time, 3),
                    sps=round(self.steps_since_eval / self.train_time, 2) if self.train_time > 0 else None)

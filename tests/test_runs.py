@@ -128,4 +128,5 @@ def test_baselines_write_the_contract(tmp_path, algo):
     assert header == COLUMNS and len(rows) == 3
     model_cols = [r["model_state_mse"] != "" for r in rows]
     assert all(model_cols) if algo == "mbpo" else not any(model_cols)
+    assert all(r["k"] == "" for r in rows)  # k belongs to MAVE's target alone
     assert rows[-1]["actor_loss"] != "" and all(r["q_bias"] != "" for r in rows)

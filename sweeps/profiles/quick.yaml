@@ -6,3 +6,5 @@ eval_episodes: 5
 checkpoint_every: 25000
 env_overrides:
   Hopper-v5: {t1: 50000}
+sweep:
+  seeds: "0-2"

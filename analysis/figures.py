@@ -7,6 +7,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
@@ -24,14 +25,14 @@ LABELS = {"mave": "MAVE", "mave-offline": "MAVE-P (off-line after T1)", "sac": "
 
 
 def seed_band(runs: pd.DataFrame, value: str = "return_mean") -> pd.DataFrame:
-    """Mean and sd across seeds on the union of their evaluation steps.
+    """Mean, sd, min and max across seeds on the union of their evaluation steps.
 
     Each seed is interpolated linearly onto the grid within its own range and never
     extrapolated, so a step's statistics use the seeds that reached it (column `n`).
     """
     runs = runs.dropna(subset=[value])
     if runs.empty:
-        return pd.DataFrame(columns=["step", "mean", "sd", "n"])
+        return pd.DataFrame(columns=["step", "mean", "sd", "lo", "hi", "n"])
     grid = np.unique(runs["step"].to_numpy())
     curves = []
     for _, r in runs.groupby("seed"):
@@ -41,7 +42,8 @@ def seed_band(runs: pd.DataFrame, value: str = "return_mean") -> pd.DataFrame:
     n = (~np.isnan(m)).sum(0)
     mean = np.nanmean(m, 0)
     sd = np.array([np.nanstd(col, ddof=1) if k > 1 else 0.0 for col, k in zip(m.T, n)])
-    return pd.DataFrame({"step": grid, "mean": mean, "sd": sd, "n": n})
+    return pd.DataFrame({"step": grid, "mean": mean, "sd": sd, "lo": np.nanmin(m, 0), "hi": np.nanmax(m, 0),
+                         "n": n})
 
 
 def panel_tasks(df: pd.DataFrame) -> list[str]:
@@ -58,9 +60,13 @@ def offline_part(runs: pd.DataFrame) -> tuple[pd.DataFrame, float | None]:
     return runs[runs["step"] >= t1], t1
 
 
-def draw_panel(ax, df: pd.DataFrame, env: str, algos: list[str], value: str = "return_mean") -> None:
+def draw_panel(ax, df: pd.DataFrame, env: str, algos: list[str], value: str = "return_mean",
+               spread: str = "sd") -> None:
+    """One task's curves; the band is +/- one sd, or with spread="range" the seeds' min-max
+    (for log scales, where mean - sd can fall below zero)."""
     ax.set_title(env)
     ax.set_xlabel("time step")
+    ax.xaxis.set_major_locator(MaxNLocator(4))
     here = df[df["env"] == env]
     drawn = False
     for algo in algos:
@@ -76,8 +82,9 @@ def draw_panel(ax, df: pd.DataFrame, env: str, algos: list[str], value: str = "r
         color = COLORS.get(algo, "black")
         seeds = runs["seed"].nunique()
         ax.plot(band["step"], band["mean"], color=color, lw=1.5, label=f"{LABELS.get(algo, algo)} (n={seeds})")
-        ax.fill_between(band["step"], band["mean"] - band["sd"], band["mean"] + band["sd"],
-                        color=color, alpha=0.2, lw=0)
+        lo, hi = ((band["mean"] - band["sd"], band["mean"] + band["sd"]) if spread == "sd"
+                  else (band["lo"], band["hi"]))
+        ax.fill_between(band["step"], lo, hi, color=color, alpha=0.2, lw=0)
         if t1 is not None:
             ax.axvline(t1, color=color, ls="--", lw=1)
             ax.annotate("T1", (t1, 1.0), xycoords=("data", "axes fraction"), ha="left", va="top",
@@ -132,7 +139,7 @@ def mechanism(df: pd.DataFrame, out: Path, profile: str = "") -> list[Path]:
     for col, env in enumerate(tasks):
         for row, (value, label, log) in enumerate(quantities):
             ax = axes[row][col]
-            draw_panel(ax, df, env, MECHANISM, value)
+            draw_panel(ax, df, env, MECHANISM, value, spread="range" if log else "sd")
             if row:
                 ax.set_title("")
             if col == 0:
@@ -141,6 +148,7 @@ def mechanism(df: pd.DataFrame, out: Path, profile: str = "") -> list[Path]:
                 ax.set_yscale("log")
             if value == "q_bias":
                 ax.axhline(0.0, color="gray", lw=0.8)  # above zero: overestimation
-    fig.suptitle(f"Mechanism: overestimation and model error, MAVE against SAC ({profile or 'all'} profile)")
+    fig.suptitle(f"Mechanism: overestimation and model error, MAVE against SAC ({profile or 'all'} profile)\n"
+                 "bands: +/- one sd; on log scales, the seeds' min-max range")
     fig.tight_layout()
     return save(fig, out, "mechanism")

@@ -163,3 +163,9 @@ def test_validation_table_names_a_difference_beyond_noise(tmp_path):
              and "sb3" in line}
     assert "no difference beyond noise" in lines["sac"]
     assert "ours lower" in lines["td3"]
+
+
+def test_seed_band_range():
+    df = pd.DataFrame({"seed": [0, 1, 2], "step": [1, 1, 1], "return_mean": [1.0, 5.0, 3.0]})
+    band = figures.seed_band(df)
+    assert band["lo"].item() == 1.0 and band["hi"].item() == 5.0

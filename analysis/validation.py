@@ -57,8 +57,12 @@ def write(results: Path, out: Path, command: str) -> str:
         "0.005, the same warm-up) and the same evaluation code. Final return: the mean of a run's last",
         "10% of evaluations. The interval is a 95% bootstrap interval of the difference of means.", "",
         markdown(comparison(finals)), "",
+        "With 3 seeds at 10k steps the intervals are wide: this check rules out gross errors "
+        "(a wrong sign, a broken target), not differences of a few percent.", "",
         "## Per algorithm", "", markdown(stats.summary_table(finals)), "",
-        "## Training speed (median steps/s over the evaluation intervals, two runs at a time)", "",
+        "## Training speed (median steps/s over the evaluation intervals)", "",
+        "The sweep runs two jobs at a time, so each number depends on what ran beside it and on "
+        "anything else on the machine; `make bench` is the place for a fair comparison.", "",
         markdown(speed(df)), ""])
     out.write_text(text)
     return text

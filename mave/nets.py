@@ -63,7 +63,9 @@ class GaussianPolicy(nn.Module):
 
     With `clip=True` a sample is clipped to the action bounds [-1, 1] before it is used (as the
     environment clips it), its log-prob still that of the Normal; without, a critic is queried
-    far outside the actions it was trained on (DESIGN 6.8, docs/REPRODUCTION.md).
+    far outside the actions it was trained on (DESIGN 6.8, docs/REPRODUCTION.md). `max_std`
+    caps the std: once samples are clipped, nothing opposes the entropy bonus of an unbounded
+    Gaussian, and the std runs away.
     With `squashed=True` it is standard SAC's policy instead: the second net gives log-std
     (clamped to [-20, 2]), samples pass through tanh and the log-prob takes the tanh correction.
     """

@@ -35,7 +35,7 @@ class BRAC(SAC):
             mean_old, std_old = self.actor_old.distribution(s)
         return gaussian_kl(mean, std, mean_old, std_old)
 
-    def policy_loss(self, batch: Batch) -> torch.Tensor | None:
+    def policy_loss(self, batch: Batch) -> torch.Tensor:
         loss = super().policy_loss(batch)
         if self.cfg.brac_variant == "policy":
             loss = loss + self.cfg.alpha_d * self.kl_to_old(batch.s).mean()

@@ -12,7 +12,9 @@ from torch import nn
 from torch.nn import functional as F
 
 from mave import losses
+from mave.agent import step
 from mave.buffer import Batch, ReplayBuffer
+from mave.optim import adam
 
 from .sac import SAC
 
@@ -87,7 +89,7 @@ class MBPO(SAC):
         super().__init__(cfg, obs_dim, act_dim)
         self.ensemble = GaussianEnsemble(cfg.mbpo_ensemble, obs_dim, act_dim, cfg.hidden,
                                          cfg.mbpo_elites).to(self.device)
-        self.model_opt = torch.optim.Adam(self.ensemble.parameters(), lr=cfg.lr_dynamics)
+        self.model_opt = adam(self.ensemble.parameters(), cfg.lr_dynamics)
         self.schedule = task_schedule(cfg.env, cfg.mbpo_schedule)
         capacity = cfg.mbpo_rollouts_per_step * cfg.mbpo_epoch_length * cfg.mbpo_retain_epochs \
             * max(self.schedule[2], self.schedule[3])
@@ -114,10 +116,7 @@ class MBPO(SAC):
                                  for _ in range(members)])
             for i in range(0, len(train), cfg.batch_size):
                 idx = order[:, i: i + cfg.batch_size]
-                loss = self.ensemble.nll(x[idx], y[idx])
-                self.model_opt.zero_grad(set_to_none=True)
-                loss.backward()
-                self.model_opt.step()
+                step(self.model_opt, self.ensemble.nll(x[idx], y[idx]))
                 updates += 1
                 if updates >= cfg.mbpo_max_updates:
                     break

@@ -29,6 +29,9 @@ class SB3View:
     def act(self, obs: np.ndarray, deterministic: bool) -> np.ndarray:
         return self.model.predict(obs, deterministic=deterministic)[0]
 
+    def evaluation_policy(self):
+        return lambda obs: self.act(obs, deterministic=True)
+
     @torch.no_grad()
     def act_with_logp(self, obs: np.ndarray):
         if not self.soft:

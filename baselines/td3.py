@@ -8,18 +8,15 @@ from torch import nn
 from mave import losses
 from mave.agent import ActorCritic
 from mave.buffer import Batch
-from mave.nets import BatchedMLP
+from mave.nets import BatchedMLP, TanhModeActor
 
 
-class DeterministicPolicy(nn.Module):
+class DeterministicPolicy(TanhModeActor):
     """Appendix F's deterministic actor: s -> tanh(MLP(s)); exploration noise comes from the loop."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: int):
         super().__init__()
         self.net = BatchedMLP(1, obs_dim, act_dim, hidden)
-
-    def mode(self, s: torch.Tensor) -> torch.Tensor:
-        return torch.tanh(self.net(s)[0])
 
     def sample(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The action itself, with log-prob 0, so code written for stochastic actors still runs."""
@@ -51,10 +48,11 @@ class TD3(ActorCritic):
     def delayed_step(self) -> bool:
         return self.updates % self.cfg.policy_delay == 0
 
-    def policy_loss(self, batch: Batch) -> torch.Tensor | None:
-        """-Q1(s, pi(s)), every `policy_delay` critic updates."""
-        if not self.delayed_step():
-            return None
+    def actor_due(self) -> bool:
+        return self.delayed_step()
+
+    def policy_loss(self, batch: Batch) -> torch.Tensor:
+        """-Q1(s, pi(s)); it is taken every `policy_delay` critic updates."""
         q1 = self.critic(batch.s, self.actor.mode(batch.s), frozen=True)[0]
         return -q1.mean()
 

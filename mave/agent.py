@@ -16,6 +16,14 @@ from . import losses
 from .buffer import Batch, ReplayBuffer
 from .config import Config
 from .nets import GaussianPolicy, RewardModel, TransitionModel, TwinCritic
+from .optim import adam
+
+
+def step(optimizer: torch.optim.Optimizer, loss: torch.Tensor) -> None:
+    """One gradient step of `optimizer` on `loss`."""
+    optimizer.zero_grad(set_to_none=True)
+    loss.backward()
+    optimizer.step()
 
 
 class ActorCritic:
@@ -34,9 +42,17 @@ class ActorCritic:
         # tau_a = 1 (Table 1) makes theta' = theta; a lagged copy exists only when tau_a < 1
         self.actor_target = (self.actor if cfg.tau_actor >= 1.0
                              else copy.deepcopy(self.actor).requires_grad_(False))
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.lr_actor)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=cfg.lr_critic)
+        self.actor_opt = adam(self.actor.parameters(), cfg.lr_actor)
+        self.critic_opt = adam(self.critic.parameters(), cfg.lr_critic)
         self.updates = 0
+        # the losses, compiled when `compile` asks; the optimiser steps stay eager (and fused)
+        self.compiled = cfg.compile != "off"
+        self.critic_objective = self.maybe_compile(self.critic_update_loss)
+        self.actor_objective = self.maybe_compile(self.policy_loss)
+
+    def maybe_compile(self, fn):
+        """torch.compile(fn) in `compile`'s mode ("reduce-overhead" captures CUDA graphs), or fn."""
+        return torch.compile(fn, mode=self.cfg.compile, dynamic=False) if self.compiled else fn
 
     def make_actor(self) -> torch.nn.Module:
         return GaussianPolicy(self.obs_dim, self.act_dim, self.cfg.hidden,
@@ -44,7 +60,7 @@ class ActorCritic:
                               min_std=self.cfg.min_std, max_std=self.cfg.max_std)
 
     # acting -------------------------------------------------------------------------------
-    @torch.no_grad()
+    @torch.inference_mode()
     def act(self, obs: np.ndarray, deterministic: bool) -> np.ndarray:
         """Actions for a batch of observations, or for one."""
         s = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
@@ -53,7 +69,11 @@ class ActorCritic:
         a = self.actor.mode(s) if deterministic else self.actor.sample(s)[0]
         return (a[0] if single else a).cpu().numpy()
 
-    @torch.no_grad()
+    def evaluation_policy(self):
+        """The deterministic policy as a NumPy function, its weights copied now (DESIGN 6.11)."""
+        return self.actor.numpy_mode()
+
+    @torch.inference_mode()
     def act_with_logp(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         s = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
         a, logp = self.actor.sample(s)
@@ -75,24 +95,27 @@ class ActorCritic:
     # one iteration --------------------------------------------------------------------------
     def update(self, batch: Batch, k: float) -> dict[str, torch.Tensor]:
         """Algorithm 1 lines 10-14; returns detached losses (no host sync)."""
-        prediction, target = self.critic_terms(batch, k)
-        loss_c = losses.critic_loss(prediction, target)
-        self.critic_opt.zero_grad(set_to_none=True)
-        loss_c.backward()
-        self.critic_opt.step()
-
+        if self.compiled:
+            k = torch.tensor(k, device=self.device)  # a float argument would recompile each step
+        loss_c = self.critic_objective(batch, k)
+        step(self.critic_opt, loss_c)
         out = {"critic_loss": loss_c.detach()}
-        loss_a = self.policy_loss(batch)
-        if loss_a is not None:
-            self.actor_opt.zero_grad(set_to_none=True)
-            loss_a.backward()
-            self.actor_opt.step()
+        if self.actor_due():
+            loss_a = self.actor_objective(batch)
+            step(self.actor_opt, loss_a)
             out["actor_loss"] = loss_a.detach()
         out.update(self.update_model(batch))
         if self.targets_due():
             self.update_targets()
         self.updates += 1
         return out
+
+    def critic_update_loss(self, batch: Batch, k) -> torch.Tensor:
+        """Eq. (12)'s loss from the algorithm's critic terms."""
+        return losses.critic_loss(*self.critic_terms(batch, k))
+
+    def actor_due(self) -> bool:
+        return True
 
     def targets_due(self) -> bool:
         return True
@@ -106,7 +129,7 @@ class ActorCritic:
     def critic_terms(self, batch: Batch, k: float) -> tuple[torch.Tensor, torch.Tensor]:
         raise NotImplementedError
 
-    def policy_loss(self, batch: Batch) -> torch.Tensor | None:
+    def policy_loss(self, batch: Batch) -> torch.Tensor:
         """-J(theta), Eq. (16); the critic's weights are frozen so only the actor gets gradients."""
         a_pi, logp_pi = self.actor.sample(batch.s)
         min_q_pi = self.critic(batch.s, a_pi, frozen=True).min(0).values
@@ -151,8 +174,9 @@ class MAVE(ActorCritic):
         self.transition = TransitionModel(obs_dim, act_dim, cfg.hidden, with_std=cfg.transition_sample,
                                           min_std=cfg.min_std).to(self.device)
         self.reward = RewardModel(obs_dim, act_dim, cfg.hidden).to(self.device)
-        self.model_opt = torch.optim.Adam(
-            list(self.transition.parameters()) + list(self.reward.parameters()), lr=cfg.lr_dynamics)
+        self.model_opt = adam(list(self.transition.parameters()) + list(self.reward.parameters()),
+                              cfg.lr_dynamics)
+        self.model_objective = self.maybe_compile(self.model_losses)
 
     def predict_next_state(self, s: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
         """s'_p = s + p_lambda(s, a): the mean, or a sample when `transition_sample` is on."""
@@ -186,17 +210,20 @@ class MAVE(ActorCritic):
             q_buffer, q_on_policy = q[:, :n], q[:, n:]
         return losses.blended_prediction(k, q_on_policy, q_buffer), target
 
-    def update_model(self, batch: Batch) -> dict[str, torch.Tensor]:
-        """Eq. (8)-(11): one Adam step on the transition and reward nets."""
+    def model_losses(self, batch: Batch) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Eq. (8) and (10) and their sum (with the std head's NLL when it samples)."""
         delta, std = self.transition(batch.s, batch.a)
         loss_p = losses.transition_loss(batch.s, delta, batch.s_next)
         loss_r = losses.reward_loss(self.reward(batch.s, batch.a, batch.s_next), batch.r)
         total = loss_p + loss_r
         if std is not None:
             total = total + losses.transition_std_loss(batch.s, delta, std, batch.s_next)
-        self.model_opt.zero_grad(set_to_none=True)
-        total.backward()
-        self.model_opt.step()
+        return total, loss_p, loss_r
+
+    def update_model(self, batch: Batch) -> dict[str, torch.Tensor]:
+        """Eq. (9) and (11): one Adam step on the transition and reward nets."""
+        total, loss_p, loss_r = self.model_objective(batch)
+        step(self.model_opt, total)
         return {"transition_loss": loss_p.detach(), "reward_loss": loss_r.detach()}
 
     @torch.no_grad()

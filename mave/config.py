@@ -12,6 +12,7 @@ CHOICES = {
     "policy": ("gaussian", "squashed"),
     "ablation": ("none", "reward", "next_state", "action"),
     "device": ("cpu", "cuda"),
+    "compile": ("off", "default", "reduce-overhead", "max-autotune"),
     "brac_variant": ("policy", "value"),
 }
 
@@ -25,6 +26,7 @@ class Config:
     seed: int = 0
     profile: str = "paper"
     device: str = "cpu"
+    compile: str = "off"  # torch.compile mode for the update's losses; reduce-overhead: CUDA graphs
     # Table 1
     lr_actor: float = 3e-4
     lr_critic: float = 3e-4

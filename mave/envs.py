@@ -15,10 +15,10 @@ def check_env_id(env_id: str) -> None:
         raise EnvError(f"unknown environment '{env_id}'{hint}; any gymnasium id with a Box action space runs")
 
 
-def make_env(env_id: str) -> gym.Env:
+def make_env(env_id: str, **kwargs) -> gym.Env:
     """The task with its Box action space mapped onto [-1, 1], so noise and bounds are uniform."""
     check_env_id(env_id)
-    env = gym.make(env_id)
+    env = gym.make(env_id, **kwargs)
     if not isinstance(env.action_space, gym.spaces.Box):
         env.close()
         raise EnvError(f"environment '{env_id}' has a {type(env.action_space).__name__} action space; "

@@ -31,8 +31,8 @@ class Episode:
 class EpisodeRunner:
     """A fixed set of environments that plays one episode in each, the policy batched."""
 
-    def __init__(self, env_id: str, n: int):
-        self.envs = [make_env(env_id) for _ in range(n)]
+    def __init__(self, env_id: str, n: int, **env_kwargs):
+        self.envs = [make_env(env_id, **env_kwargs) for _ in range(n)]
 
     def rollout(self, policy: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray | None]],
                 seeds: list[int]) -> list[Episode]:
@@ -107,8 +107,8 @@ def q_bias(agent, episodes: list[Episode], gamma: float, alpha: float, tail_tol:
 
 def evaluate(agent, runner: EpisodeRunner, cfg, eval_index: int) -> dict:
     """One evaluation: deterministic returns, model errors on its transitions, maybe q_bias."""
-    det = runner.rollout(lambda o: (agent.act(o, deterministic=True), None),
-                         episode_seeds(cfg.seed, eval_index, 1, cfg.eval_episodes))
+    act = agent.evaluation_policy()
+    det = runner.rollout(lambda o: (act(o), None), episode_seeds(cfg.seed, eval_index, 1, cfg.eval_episodes))
     returns = np.array([ep.rewards.sum() for ep in det])
     row = {"return_mean": returns.mean(), "return_std": returns.std(), "return_min": returns.min(),
            "return_max": returns.max(), "length_mean": float(np.mean([len(ep) for ep in det]))}

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import torch
 from torch import nn
 from torch.nn import functional as F
@@ -22,10 +23,13 @@ class BatchedLinear(nn.Module):
         self.weight = nn.Parameter(torch.empty(members, fan_in, fan_out).uniform_(-bound, bound))
         self.bias = nn.Parameter(torch.empty(members, 1, fan_out).uniform_(-bound, bound))
 
-    def forward(self, x: torch.Tensor, frozen: bool = False) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, frozen: bool = False, member: int | None = None) -> torch.Tensor:
         w, b = (self.weight.detach(), self.bias.detach()) if frozen else (self.weight, self.bias)
+        if member is not None:  # one member alone: (1, B, out)
+            w, b = w[member: member + 1], b[member: member + 1]
         if x.dim() == 2:
-            return torch.matmul(x, w) + b
+            # a stride-0 view, not matmul's broadcast, which returns a non-contiguous result
+            x = x.expand(w.shape[0], *x.shape)
         return torch.baddbmm(b, x, w)
 
 
@@ -41,10 +45,29 @@ class BatchedMLP(nn.Module):
             BatchedLinear(members, hidden, fan_out),
         ])
 
-    def forward(self, x: torch.Tensor, frozen: bool = False) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, frozen: bool = False, member: int | None = None) -> torch.Tensor:
         for layer in self.layers[:-1]:
-            x = F.relu(layer(x, frozen))
-        return self.layers[-1](x, frozen)
+            # in place: baddbmm's backward needs its inputs, not its output
+            x = F.relu(layer(x, frozen, member), inplace=True)
+        return self.layers[-1](x, frozen, member)
+
+
+def numpy_member(mlp: BatchedMLP, member: int):
+    """A NumPy copy of one member of `mlp`, as a function of a (B, in) array.
+
+    For evaluation, where the batch is a handful of states and torch's per-op overhead would
+    cost more than the arithmetic; the weights are copied once per evaluation.
+    """
+    layers = [(layer.weight[member].detach().cpu().numpy().copy(), layer.bias[member].detach().cpu().numpy().copy())
+              for layer in mlp.layers]
+
+    def forward(x: np.ndarray) -> np.ndarray:
+        x = np.asarray(x, dtype=np.float32)
+        for w, b in layers[:-1]:
+            x = np.maximum(x @ w + b, 0.0)
+        w, b = layers[-1]
+        return x @ w + b
+    return forward
 
 
 class TwinCritic(nn.Module):
@@ -58,7 +81,22 @@ class TwinCritic(nn.Module):
         return self.net(torch.cat([s, a], dim=-1), frozen).squeeze(-1)
 
 
-class GaussianPolicy(nn.Module):
+class TanhModeActor(nn.Module):
+    """An actor whose deterministic action is tanh of its first net's output (`self.net`)."""
+
+    net: "BatchedMLP"
+
+    def mode(self, s: torch.Tensor) -> torch.Tensor:
+        """The deterministic action used for evaluation (DESIGN 6.11); the std net is not run."""
+        return torch.tanh(self.net(s, member=0)[0])
+
+    def numpy_mode(self):
+        """`mode` as a NumPy function of a (B, obs) array, for evaluation."""
+        mean = numpy_member(self.net, 0)
+        return lambda s: np.tanh(mean(s))
+
+
+class GaussianPolicy(TanhModeActor):
     """Appendix F policy: separate mean (tanh) and std (softplus) nets, an unsquashed Normal.
 
     With `clip=True` a sample is clipped to the action bounds [-1, 1] before it is used (as the
@@ -98,10 +136,6 @@ class GaussianPolicy(nn.Module):
         logp = logp - (2.0 * (math.log(2.0) - u - F.softplus(-2.0 * u))).sum(-1)
         return a, logp
 
-    def mode(self, s: torch.Tensor) -> torch.Tensor:
-        """The deterministic action used for evaluation (DESIGN 6.11)."""
-        mean, _ = self.distribution(s)
-        return torch.tanh(mean) if self.squashed else mean
 
 
 class TransitionModel(nn.Module):

@@ -1,0 +1,56 @@
+"""`python -m bench`: throughput pairs on each task, then evaluation cost, into docs/BENCHMARKS.md.
+
+Each measurement runs in its own process under this one, one at a time and on one torch thread:
+two jobs side by side on this 2-vCPU machine slow each other by up to half, and by how much
+depends on the partner. A ratio is taken between the two runs of one pair, measured back to back.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+from pathlib import Path
+
+from .evaluation import measure_eval
+from .report import PAIRS, render, write
+from .throughput import measure
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(prog="python -m bench", description=__doc__.splitlines()[0])
+    p.add_argument("--tasks", default="Hopper-v5,Humanoid-v5", help="tasks for throughput")
+    p.add_argument("--eval-tasks", default="Hopper-v5,Humanoid-v5,HalfCheetah-v5,Ant-v5,Walker2d-v5",
+                   help="tasks for the evaluation cost")
+    p.add_argument("--warmup", type=int, default=5000, help="random steps first (Table 1's warm-up)")
+    p.add_argument("--steps", type=int, default=1000, help="timed steps after warm-up")
+    p.add_argument("--out", default=str(ROOT / "docs" / "BENCHMARKS.md"))
+    args = p.parse_args(argv)
+    if args.steps <= 0 or args.warmup < 0 or args.warmup % args.steps:
+        sys.exit("error: --steps must be positive and divide --warmup (the last evaluation then "
+                 "covers only the timed steps)")
+    os.environ["OMP_NUM_THREADS"] = "1"  # inherited by the workers
+    tasks = [t for t in args.tasks.split(",") if t]
+    eval_tasks = [t for t in args.eval_tasks.split(",") if t]
+    pairs = []
+    with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
+        for env in tasks:
+            for ours, reference, _ in PAIRS:
+                print(f"{env}: {ours} beside {reference} ...", flush=True)
+                pairs.append(tuple(pool.submit(measure, algo, env, args.warmup, args.steps).result()
+                                   for algo in (ours, reference)))
+                print(f"  {pairs[-1][0]['sps']:.1f} vs {pairs[-1][1]['sps']:.1f} steps/s", flush=True)
+        evals = []
+        for env in eval_tasks:
+            print(f"{env}: evaluation cost ...", flush=True)
+            evals.append(pool.submit(measure_eval, env).result())
+    text = render(pairs, evals, args)
+    print(text)
+    write(Path(args.out), text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,72 @@
+"""docs/BENCHMARKS.md's measured section: the machine, the throughput pairs, evaluation cost."""
+from __future__ import annotations
+
+import datetime
+import os
+import platform
+import re
+from importlib import metadata
+from pathlib import Path
+
+# (ours, reference, the least ours / reference in steps/s the project asks for, or None)
+PAIRS = [("sac", "sb3-sac", 1.4), ("td3", "sb3-td3", 1.3), ("mave", "sac", 1 / 1.6),
+         ("mbpo", "sac", None)]
+START, END = "<!-- bench:start -->", "<!-- bench:end -->"
+
+
+def machine() -> str:
+    cpu = platform.processor() or "unknown CPU"
+    try:
+        names = re.findall(r"model name\s*:\s*(.*)", Path("/proc/cpuinfo").read_text())
+        cpu = names[0] if names else cpu
+    except OSError:
+        pass
+    versions = ", ".join(f"{p} {metadata.version(p)}" for p in ("torch", "stable-baselines3", "gymnasium", "mujoco"))
+    return f"{cpu}, {os.cpu_count()} cores; Python {platform.python_version()}; {versions}"
+
+
+def render(pairs: list[tuple[dict, dict]], evals: list[dict], args) -> str:
+    lines = [START, "", f"Measured {datetime.date.today()} by `make bench` on: {machine()}.", "",
+             f"Training throughput: {args.warmup} warm-up steps, then {args.steps} timed steps, one torch "
+             "thread each, one run at a time, the two runs of a row back to back.", "",
+             "| task | ours | steps/s | beside | steps/s | ratio | asked | |", "|---|---|---:|---|---:|---:|---:|---|"]
+    sps = {}
+    for ours, ref in pairs:
+        _, _, need = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
+        ratio = ours["sps"] / ref["sps"]
+        asked = "" if need is None else f">= {need:.2f}"
+        verdict = "" if need is None else ("met" if ratio >= need else "**not met**")
+        lines.append(f"| {ours['env']} | {ours['algo']} | {ours['sps']:.1f} | {ref['algo']} | {ref['sps']:.1f} "
+                     f"| {ratio:.2f} | {asked} | {verdict} |")
+        sps.setdefault((ours["env"], ours["algo"]), ours["sps"])
+        sps.setdefault((ref["env"], ref["algo"]), ref["sps"])
+    lines += ["", "A ratio is ours / beside in steps/s; for mave beside sac, 0.625 is mave costing 1.6x "
+              "sac's time per step.", "",
+              "Evaluation at the paper's settings: 10 deterministic rollouts, run to 1000 steps (early "
+              "termination off), against a replay of the same actions from the same seeds timing "
+              "`env.step` alone. `evaluate()` adds the 2 stochastic q_bias episodes and the model errors.",
+              "", "| task | env steps | bare steps/s | rollouts s | bare s | ratio (asked <= 1.25) "
+              "| evaluate() s | share of training: mave | sac |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for ev in evals:
+        shares = []
+        for algo in ("mave", "sac"):
+            rate = sps.get((ev["env"], algo))
+            # one evaluation per 500 training steps (Table 1's interval)
+            shares.append("-" if rate is None else f"{ev['evaluate_s'] / (ev['evaluate_s'] + 500 / rate):.0%}")
+        lines.append(f"| {ev['env']} | {ev['steps']} | {ev['bare_steps_per_s']:.0f} | {ev['rollout_s']:.2f} "
+                     f"| {ev['bare_s']:.2f} | {ev['ratio']:.2f} | {ev['evaluate_s']:.2f} | {shares[0]} | {shares[1]} |")
+    return "\n".join(lines + ["", END])
+
+
+def write(path: Path, section: str) -> None:
+    """Replace the measured section of `path`, keeping the hand-written text around it."""
+    text = path.read_text() if path.exists() else f"# Benchmarks\n\n{START}\n{END}\n"
+    if START in text and END in text:
+        head, rest = text.split(START, 1)
+        text = head + section + rest.split(END, 1)[1]
+    else:
+        text = text.rstrip("\n") + "\n\n" + section + "\n"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)

@@ -29,7 +29,7 @@ SWEEP_ARGS = --profile "$(PROFILE)" $(if $(SEEDS),--seeds "$(SEEDS)") $(if $(TAS
 # figures take PROFILE only when it was given; else the one profile the results hold
 PROFILE_GIVEN = $(if $(filter command line environment,$(origin PROFILE)),--profile "$(PROFILE)")
 
-.PHONY: install test test-fast run figures figure2 ablations validate
+.PHONY: install test test-fast run figures figure2 ablations validate bench
 
 install: $(VENV)/.installed
 
@@ -66,3 +66,8 @@ figures: install
 run: install
 	@$(VENV)/bin/mave run --algo "$(ALGO)" --env "$(ENV)" --seed "$(SEED)" --profile "$(PROFILE)" \
 		$(if $(STEPS),--steps "$(STEPS)") $(foreach s,$(SET),--set "$(s)") --results "$(RESULTS)"
+
+# steps/s against Stable-Baselines3 and the cost of evaluation, into docs/BENCHMARKS.md
+BENCH_TASKS ?= Hopper-v5,Humanoid-v5
+bench: install
+	$(PY) -m bench --tasks "$(BENCH_TASKS)"

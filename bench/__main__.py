@@ -13,6 +13,9 @@ from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
 
+from mave.envs import check_env_id
+from mave.errors import EnvError
+
 from .evaluation import measure_eval
 from .report import PAIRS, render, write
 from .throughput import measure
@@ -32,13 +35,18 @@ def main(argv: list[str] | None = None) -> None:
     if args.steps <= 0 or args.warmup < 0 or args.warmup % args.steps:
         sys.exit("error: --steps must be positive and divide --warmup (the last evaluation then "
                  "covers only the timed steps)")
-    os.environ["OMP_NUM_THREADS"] = "1"  # inherited by the workers
     tasks = [t for t in args.tasks.split(",") if t]
     eval_tasks = [t for t in args.eval_tasks.split(",") if t]
+    try:
+        for env in tasks + eval_tasks:
+            check_env_id(env)
+    except EnvError as err:
+        sys.exit(f"error: {err}")
+    os.environ["OMP_NUM_THREADS"] = "1"  # inherited by the workers
     pairs = []
     with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
         for env in tasks:
-            for ours, reference, _ in PAIRS:
+            for ours, reference, _, _ in PAIRS:
                 print(f"{env}: {ours} beside {reference} ...", flush=True)
                 pairs.append(tuple(pool.submit(measure, algo, env, args.warmup, args.steps).result()
                                    for algo in (ours, reference)))

@@ -8,9 +8,9 @@ import re
 from importlib import metadata
 from pathlib import Path
 
-# (ours, reference, the least ours / reference in steps/s the project asks for, or None)
-PAIRS = [("sac", "sb3-sac", 1.4), ("td3", "sb3-td3", 1.3), ("mave", "sac", 1 / 1.6),
-         ("mbpo", "sac", None)]
+# (ours, reference, the least ours / reference in steps/s the project asks for, how it was put)
+PAIRS = [("sac", "sb3-sac", 1.4, ">= 1.4"), ("td3", "sb3-td3", 1.3, ">= 1.3"),
+         ("mave", "sac", 1 / 1.6, "time <= 1.6x"), ("mbpo", "sac", None, "")]
 START, END = "<!-- bench:start -->", "<!-- bench:end -->"
 
 
@@ -32,16 +32,14 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args) -> str:
              "| task | ours | steps/s | beside | steps/s | ratio | asked | |", "|---|---|---:|---|---:|---:|---:|---|"]
     sps = {}
     for ours, ref in pairs:
-        _, _, need = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
+        _, _, need, asked = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
         ratio = ours["sps"] / ref["sps"]
-        asked = "" if need is None else f">= {need:.2f}"
         verdict = "" if need is None else ("met" if ratio >= need else "**not met**")
         lines.append(f"| {ours['env']} | {ours['algo']} | {ours['sps']:.1f} | {ref['algo']} | {ref['sps']:.1f} "
                      f"| {ratio:.2f} | {asked} | {verdict} |")
         sps.setdefault((ours["env"], ours["algo"]), ours["sps"])
         sps.setdefault((ref["env"], ref["algo"]), ref["sps"])
-    lines += ["", "A ratio is ours / beside in steps/s; for mave beside sac, 0.625 is mave costing 1.6x "
-              "sac's time per step.", "",
+    lines += ["", "A ratio is ours / beside in steps/s; mave's time per step is 1 / ratio times sac's.", "",
               "Evaluation at the paper's settings: 10 deterministic rollouts, run to 1000 steps (early "
               "termination off), against a replay of the same actions from the same seeds timing "
               "`env.step` alone. `evaluate()` adds the 2 stochastic q_bias episodes and the model errors.",

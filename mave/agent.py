@@ -47,6 +47,7 @@ class ActorCritic:
         self.updates = 0
         # the losses, compiled when `compile` asks; the optimiser steps stay eager (and fused)
         self.compiled = cfg.compile != "off"
+        self.k_input = torch.zeros((), device=self.device)
         self.critic_objective = self.maybe_compile(self.critic_update_loss)
         self.actor_objective = self.maybe_compile(self.policy_loss)
 
@@ -68,6 +69,16 @@ class ActorCritic:
         s = s.unsqueeze(0) if single else s
         a = self.actor.mode(s) if deterministic else self.actor.sample(s)[0]
         return (a[0] if single else a).cpu().numpy()
+
+    def behaviour_policy(self, rng: np.random.Generator):
+        """a ~ pi(.|s) for one state, before exploration noise (Algorithm 1 line 5).
+
+        On CPU a NumPy function on views of the actor's weights: for a single state torch's
+        per-op overhead costs more than the arithmetic. Elsewhere the torch actor.
+        """
+        if self.device.type == "cpu":
+            return self.actor.numpy_sampler(rng, live=True)
+        return lambda obs: self.act(obs, deterministic=False)
 
     def evaluation_policy(self):
         """The deterministic policy as a NumPy function, its weights copied now (DESIGN 6.11)."""
@@ -95,8 +106,8 @@ class ActorCritic:
     # one iteration --------------------------------------------------------------------------
     def update(self, batch: Batch, k: float) -> dict[str, torch.Tensor]:
         """Algorithm 1 lines 10-14; returns detached losses (no host sync)."""
-        if self.compiled:
-            k = torch.tensor(k, device=self.device)  # a float argument would recompile each step
+        if self.compiled:  # k as a device tensor: a float argument would recompile each step
+            k = self.k_input.fill_(k)
         loss_c = self.critic_objective(batch, k)
         step(self.critic_opt, loss_c)
         out = {"critic_loss": loss_c.detach()}

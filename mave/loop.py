@@ -46,7 +46,8 @@ class Trainer:
         self.runner = EpisodeRunner(cfg.env, max(cfg.eval_episodes, cfg.qbias_episodes))
         self.agent = agent_cls(cfg, obs_dim, act_dim)
         self.buffer = ReplayBuffer(obs_dim, act_dim, min(cfg.buffer_size, cfg.total_steps), cfg.device)
-        self.rng = np.random.default_rng(cfg.seed)  # warm-up actions and exploration noise
+        self.rng = np.random.default_rng(cfg.seed)  # warm-up actions, policy samples, exploration noise
+        self.behaviour = self.agent.behaviour_policy(self.rng)
         self.sampler = torch.Generator(device=cfg.device).manual_seed(cfg.seed)  # minibatch indices
         self.log = runlog.RunLog(self.run_dir)
         self.t = 0
@@ -72,7 +73,7 @@ class Trainer:
         if self.t < self.cfg.warmup_steps:
             action = self.rng.uniform(-1.0, 1.0, self.act_dim)
         else:
-            action = self.agent.act(self.obs, deterministic=False)
+            action = self.behaviour(self.obs)
             action = action + self.rng.normal(0.0, self.cfg.explore_noise, self.act_dim)
         action = np.clip(action, -1.0, 1.0).astype(np.float32)
         nxt, r, terminated, truncated, _ = self.env.step(action)

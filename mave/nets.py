@@ -52,14 +52,16 @@ class BatchedMLP(nn.Module):
         return self.layers[-1](x, frozen, member)
 
 
-def numpy_member(mlp: BatchedMLP, member: int):
-    """A NumPy copy of one member of `mlp`, as a function of a (B, in) array.
+def numpy_member(mlp: BatchedMLP, member: int, live: bool = False):
+    """One member of `mlp` as a NumPy function of a (B, in) or (in,) array.
 
-    For evaluation, where the batch is a handful of states and torch's per-op overhead would
-    cost more than the arithmetic; the weights are copied once per evaluation.
+    For acting and evaluation, where the batch is one or a handful of states and torch's per-op
+    overhead would cost more than the arithmetic. The weights are a copy taken now, or, with
+    `live` (CPU only), views of the parameters, which follow every in-place optimiser step.
     """
-    layers = [(layer.weight[member].detach().cpu().numpy().copy(), layer.bias[member].detach().cpu().numpy().copy())
-              for layer in mlp.layers]
+    def array(t: torch.Tensor) -> np.ndarray:
+        return t.detach().numpy() if live else t.detach().cpu().numpy().copy()
+    layers = [(array(layer.weight[member]), array(layer.bias[member, 0])) for layer in mlp.layers]
 
     def forward(x: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=np.float32)
@@ -90,10 +92,14 @@ class TanhModeActor(nn.Module):
         """The deterministic action used for evaluation (DESIGN 6.11); the std net is not run."""
         return torch.tanh(self.net(s, member=0)[0])
 
-    def numpy_mode(self):
-        """`mode` as a NumPy function of a (B, obs) array, for evaluation."""
-        mean = numpy_member(self.net, 0)
+    def numpy_mode(self, live: bool = False):
+        """`mode` as a NumPy function of a (B, obs) or (obs,) array (see `numpy_member`)."""
+        mean = numpy_member(self.net, 0, live)
         return lambda s: np.tanh(mean(s))
+
+    def numpy_sampler(self, rng: np.random.Generator, live: bool = False):
+        """The action `sample` draws (without its log-prob), as a NumPy function drawing from rng."""
+        return self.numpy_mode(live)
 
 
 class GaussianPolicy(TanhModeActor):
@@ -122,6 +128,21 @@ class GaussianPolicy(TanhModeActor):
             return out[0], out[1].clamp(-20.0, 2.0).exp()
         # the floor keeps log-prob finite when softplus underflows
         return torch.tanh(out[0]), (F.softplus(out[1]) + self.min_std).clamp(max=self.max_std)
+
+    def numpy_sampler(self, rng: np.random.Generator, live: bool = False):
+        """`sample`'s action (not its log-prob) as a NumPy function, the noise drawn from rng."""
+        mean_net, std_net = numpy_member(self.net, 0, live), numpy_member(self.net, 1, live)
+
+        @np.errstate(invalid="ignore")  # a diverged actor gives NaN; the loop's check stops the run
+        def draw(s: np.ndarray) -> np.ndarray:
+            out_mean, out_std = mean_net(s), std_net(s)
+            noise = rng.standard_normal(out_mean.shape, dtype=np.float32)
+            if self.squashed:
+                return np.tanh(out_mean + np.exp(np.clip(out_std, -20.0, 2.0)) * noise)
+            std = np.minimum(np.logaddexp(0.0, out_std) + self.min_std, self.max_std)  # softplus
+            u = np.tanh(out_mean) + std * noise
+            return np.clip(u, -1.0, 1.0) if self.clip else u
+        return draw
 
     def sample(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Reparameterised a ~ pi(.|s) and log pi(a|s), summed over action dims."""

@@ -1,0 +1,70 @@
+"""`make bench`'s pieces on a cheap task; the timings themselves are never asserted."""
+import subprocess
+import sys
+from argparse import Namespace
+from pathlib import Path
+
+import pytest
+
+from bench.evaluation import measure_eval, replay_seconds
+from bench.report import END, START, render, write
+from bench.throughput import measure
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_throughput_counts_only_the_steps_after_warm_up():
+    out = measure("sac", "Pendulum-v1", warmup=200, steps=100, sets={"hidden": 32, "batch_size": 32})
+    assert out["algo"] == "sac" and out["steps"] == 100 and out["sps"] > 0
+
+
+def test_evaluation_replays_exactly_the_rollouts_it_times():
+    ev = measure_eval("Pendulum-v1", algo="sac", repeats=1)
+    assert ev["steps"] == 10 * 200  # Pendulum has no early end: 10 full episodes
+    assert ev["rollout_s"] > 0 and ev["bare_s"] > 0 and ev["evaluate_s"] >= ev["rollout_s"] * 0.5
+    assert ev["ratio"] == pytest.approx(ev["rollout_s"] / ev["bare_s"])
+
+
+def test_replay_reproduces_the_recorded_trajectory():
+    """The bare replay must step the same states, or its time is not the rollouts' own."""
+    import numpy as np
+
+    from mave.evaluate import EpisodeRunner
+
+    runner = EpisodeRunner("Hopper-v5", 2)
+    rng = np.random.default_rng(0)
+    episodes = runner.rollout(lambda o: (rng.uniform(-1, 1, (len(o), 3)), None), [3, 4])
+    replay_seconds(runner, episodes, [3, 4])  # leaves each env at the end of its replay
+    for env, ep in zip(runner.envs, episodes):
+        obs = env.unwrapped._get_obs()
+        np.testing.assert_allclose(obs, ep.next_obs[-1], atol=1e-5)
+    runner.close()
+
+
+def test_report_keeps_the_hand_written_text(tmp_path):
+    pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 70.0}, {"algo": "sb3-sac", "env": "Hopper-v5", "sps": 50.0}),
+             ({"algo": "mave", "env": "Hopper-v5", "sps": 30.0}, {"algo": "sac", "env": "Hopper-v5", "sps": 60.0})]
+    evals = [{"env": "Hopper-v5", "steps": 10000, "bare_steps_per_s": 5000.0, "rollout_s": 2.2, "bare_s": 2.0,
+              "evaluate_s": 3.0, "ratio": 1.1}]
+    section = render(pairs, evals, Namespace(warmup=5000, steps=1000))
+    assert "| Hopper-v5 | sac | 70.0 | sb3-sac | 50.0 | 1.40 | >= 1.4 | met |" in section
+    assert "| Hopper-v5 | mave | 30.0 | sac | 60.0 | 0.50 | time <= 1.6x | **not met** |" in section
+    # evaluation's share of training for mave: 3 s against 500 steps at 30 steps/s
+    assert "| 15% |" in section
+    doc = tmp_path / "BENCHMARKS.md"
+    doc.write_text(f"# Benchmarks\n\nintro\n\n{START}\nold numbers\n{END}\n\n## Profiles\nkept\n")
+    write(doc, section)
+    text = doc.read_text()
+    assert "old numbers" not in text and "intro" in text and "## Profiles\nkept" in text
+    assert text.count(START) == 1 and "70.0" in text
+
+
+@pytest.mark.parametrize("args,message", [(["--steps", "300"], "must be positive and divide --warmup"),
+                                          (["--tasks", "Hopper-v9"], "unknown environment 'Hopper-v9'")])
+def test_bad_input_is_one_line_and_writes_nothing(tmp_path, args, message):
+    out = tmp_path / "B.md"
+    proc = subprocess.run([sys.executable, "-m", "bench", "--out", str(out), *args], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0
+    assert message in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    assert not out.exists()

@@ -1,0 +1,151 @@
+"""Speed never changes results: each fast path against the plain computation it replaces.
+
+No timings here; speed is measured by `make bench` (docs/BENCHMARKS.md).
+"""
+import numpy as np
+import pytest
+import torch
+
+from baselines.registry import AGENTS
+from baselines.td3 import DeterministicPolicy
+from mave.buffer import Batch
+from mave.config import Config
+from mave.nets import BatchedLinear, GaussianPolicy
+from mave.optim import adam
+
+OBS, ACT = 5, 2
+
+
+def batches(n=3, size=64):
+    g = torch.Generator().manual_seed(1)
+    return [Batch(torch.randn(size, OBS, generator=g), torch.rand(size, ACT, generator=g) * 2 - 1,
+                  torch.randn(size, generator=g), torch.randn(size, OBS, generator=g),
+                  (torch.rand(size, generator=g) > 0.1).float()) for _ in range(n)]
+
+
+def train(agent, data, device="cpu"):
+    torch.manual_seed(5)
+    outs = [agent.update(Batch(*(x.to(device) for x in b)), 0.3 + 0.1 * i) for i, b in enumerate(data)]
+    params = [p.detach().cpu().clone() for m in agent.modules().values() if isinstance(m, torch.nn.Module)
+              for p in m.parameters()]
+    return [{k: float(v) for k, v in o.items()} for o in outs], params
+
+
+def test_fused_adam_takes_the_plain_adam_step():
+    torch.manual_seed(0)
+    w = torch.nn.Parameter(torch.randn(8, 4))
+    w_plain = torch.nn.Parameter(w.detach().clone())
+    fused, plain = adam([w], 1e-2), torch.optim.Adam([w_plain], lr=1e-2, foreach=False)
+    x = torch.randn(16, 8)
+    for _ in range(5):
+        for param, opt in ((w, fused), (w_plain, plain)):
+            opt.zero_grad()
+            (x @ param).pow(2).mean().backward()
+            opt.step()
+    assert not torch.equal(w_plain, torch.randn(8, 4))
+    assert torch.allclose(w, w_plain, atol=1e-6)
+
+
+def test_first_layer_on_a_shared_input_matches_matmul_broadcast():
+    torch.manual_seed(0)
+    layer = BatchedLinear(2, 6, 7)
+    x = torch.randn(9, 6)
+    out = layer(x)
+    assert out.is_contiguous()
+    assert torch.allclose(out, torch.matmul(x, layer.weight) + layer.bias, atol=1e-6)
+    assert torch.allclose(layer(x, member=1)[0], x @ layer.weight[1] + layer.bias[1], atol=1e-6)
+
+
+@pytest.mark.parametrize("squashed", [False, True])
+def test_mode_runs_only_the_mean_net_and_matches_the_distribution(squashed):
+    torch.manual_seed(0)
+    pi = GaussianPolicy(OBS, ACT, 16, squashed=squashed)
+    s = torch.randn(11, OBS)
+    mean, _ = pi.distribution(s)
+    assert torch.allclose(pi.mode(s), torch.tanh(mean) if squashed else mean, atol=1e-6)
+
+
+@pytest.mark.parametrize("actor", [GaussianPolicy(OBS, ACT, 32), GaussianPolicy(OBS, ACT, 32, squashed=True),
+                                   DeterministicPolicy(OBS, ACT, 32)])
+def test_numpy_evaluation_policy_matches_torch_mode(actor):
+    s = np.random.default_rng(0).normal(size=(10, OBS)).astype(np.float32)
+    with torch.no_grad():
+        expected = actor.mode(torch.as_tensor(s)).numpy()
+    got = actor.numpy_mode()(s)
+    assert got.shape == (10, ACT) and np.abs(got).max() > 1e-3
+    np.testing.assert_allclose(got, expected, atol=1e-5)
+    # the copy is taken once: a later change of the weights does not leak into it
+    with torch.no_grad():
+        actor.net.layers[-1].bias.add_(1.0)
+    assert not np.allclose(actor.numpy_mode()(s), got)
+
+
+@pytest.mark.parametrize("squashed", [False, True])
+def test_numpy_behaviour_sampler_draws_what_torch_sample_draws(squashed):
+    torch.manual_seed(0)
+    pi = GaussianPolicy(OBS, ACT, 32, squashed=squashed)
+    with torch.no_grad():
+        pi.net.layers[-1].bias[1].fill_(-0.5)  # a std well inside (min_std, max_std)
+    s = np.random.default_rng(1).normal(size=(64, OBS)).astype(np.float32)
+    got = pi.numpy_sampler(np.random.default_rng(7))(s)
+    noise = torch.as_tensor(np.random.default_rng(7).standard_normal((64, ACT), dtype=np.float32))
+    with torch.no_grad():
+        mean, std = pi.distribution(torch.as_tensor(s))
+        u = mean + std * noise
+        expected = torch.tanh(u) if squashed else u.clamp(-1.0, 1.0)
+    np.testing.assert_allclose(got, expected.numpy(), atol=1e-5)
+
+
+def test_live_sampler_follows_the_optimiser_and_takes_one_state():
+    torch.manual_seed(0)
+    agent = AGENTS["sac"](Config(agent="sac", hidden=32), OBS, ACT)
+    act = agent.behaviour_policy(np.random.default_rng(0))
+    mode = agent.actor.numpy_mode(live=True)
+    s = np.ones(OBS, dtype=np.float32)
+    before = mode(s).copy()
+    assert act(s).shape == (ACT,)
+    agent.update(batches(1)[0], 0.0)
+    after = mode(s)
+    assert not np.allclose(before, after)
+    with torch.no_grad():
+        np.testing.assert_allclose(after, agent.actor.mode(torch.as_tensor(s)[None])[0].numpy(), atol=1e-5)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algo", ["mave", "td3"])
+def test_compiled_update_gives_the_eager_numbers(algo):
+    """torch.compile (about half a minute on CPU) against eager, three updates from one state."""
+    import torch._inductor.config as inductor_config
+    runs = {}
+    with inductor_config.patch(fallback_random=True):  # compiled code draws eager's random stream
+        for mode in ("off", "default"):
+            torch.manual_seed(0)
+            runs[mode] = train(AGENTS[algo](Config(agent=algo, hidden=32, compile=mode), OBS, ACT), batches())
+    (eager_out, eager_params), (comp_out, comp_params) = runs["off"], runs["default"]
+    for e, c in zip(eager_out, comp_out):
+        assert e.keys() == c.keys()
+        for name in e:
+            assert c[name] == pytest.approx(e[name], rel=1e-5, abs=1e-6), name
+    for e, c in zip(eager_params, comp_params):
+        assert torch.allclose(e, c, atol=1e-5)
+
+
+cuda = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device")
+
+
+@cuda
+@pytest.mark.parametrize("algo", ["mave", "sac", "td3", "brac"])
+@pytest.mark.parametrize("mode", ["off", "reduce-overhead"])
+def test_cuda_update_makes_no_host_sync(algo, mode):
+    torch.manual_seed(0)
+    agent = AGENTS[algo](Config(agent=algo, hidden=32, device="cuda", compile=mode), OBS, ACT)
+    data = [Batch(*(x.cuda() for x in b)) for b in batches(5)]
+    for b in data[:3]:  # the first steps allocate Adam's state (and compile, record graphs)
+        agent.update(b, 0.3)
+    torch.cuda.synchronize()
+    torch.cuda.set_sync_debug_mode("error")
+    try:
+        outs = [agent.update(b, 0.4) for b in data[3:]]
+    finally:
+        torch.cuda.set_sync_debug_mode("default")
+    assert all(torch.isfinite(v).all() for out in outs for v in out.values())

@@ -7,7 +7,9 @@ depends on the partner. A ratio is taken between the two runs of one pair, measu
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import statistics
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
@@ -29,12 +31,16 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--eval-tasks", default="Hopper-v5,Humanoid-v5,HalfCheetah-v5,Ant-v5,Walker2d-v5",
                    help="tasks for the evaluation cost")
     p.add_argument("--warmup", type=int, default=5000, help="random steps first (Table 1's warm-up)")
-    p.add_argument("--steps", type=int, default=1000, help="timed steps after warm-up")
+    p.add_argument("--steps", type=int, default=500, help="timed steps after warm-up")
+    p.add_argument("--repeats", type=int, default=2, help="runs of each algorithm per pair, "
+                   "alternating which goes first (2: ours, theirs, theirs, ours)")
     p.add_argument("--out", default=str(ROOT / "docs" / "BENCHMARKS.md"))
     args = p.parse_args(argv)
     if args.steps <= 0 or args.warmup < 0 or args.warmup % args.steps:
         sys.exit("error: --steps must be positive and divide --warmup (the last evaluation then "
                  "covers only the timed steps)")
+    if args.repeats < 1:
+        sys.exit("error: --repeats must be at least 1")
     tasks = [t for t in args.tasks.split(",") if t]
     eval_tasks = [t for t in args.eval_tasks.split(",") if t]
     try:
@@ -47,17 +53,24 @@ def main(argv: list[str] | None = None) -> None:
     with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
         for env in tasks:
             for ours, reference, _, _ in PAIRS:
-                print(f"{env}: {ours} beside {reference} ...", flush=True)
-                pairs.append(tuple(pool.submit(measure, algo, env, args.warmup, args.steps).result()
-                                   for algo in (ours, reference)))
-                print(f"  {pairs[-1][0]['sps']:.1f} vs {pairs[-1][1]['sps']:.1f} steps/s", flush=True)
+                print(f"{env}: {ours} against {reference} ...", flush=True)
+                runs = {ours: [], reference: []}
+                for r in range(args.repeats):  # alternate who goes first, so drift hits both alike
+                    for algo in (ours, reference) if r % 2 == 0 else (reference, ours):
+                        runs[algo].append(pool.submit(measure, algo, env, args.warmup, args.steps).result()["sps"])
+                pairs.append(tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a]}
+                                   for a in (ours, reference)))
+                print(f"  {runs[ours]} vs {runs[reference]} steps/s", flush=True)
         evals = []
         for env in eval_tasks:
             print(f"{env}: evaluation cost ...", flush=True)
             evals.append(pool.submit(measure_eval, env).result())
     text = render(pairs, evals, args)
     print(text)
-    write(Path(args.out), text)
+    out = Path(args.out)
+    write(out, text)
+    # the raw numbers beside the page, for anyone who wants to compare runs
+    out.with_suffix(".json").write_text(json.dumps({"pairs": pairs, "evaluations": evals}, indent=1) + "\n")
 
 
 if __name__ == "__main__":

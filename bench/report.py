@@ -25,21 +25,27 @@ def machine() -> str:
     return f"{cpu}, {os.cpu_count()} cores; Python {platform.python_version()}; {versions}"
 
 
+def runs(m: dict) -> str:
+    each = m.get("runs", [])
+    return f"{m['sps']:.1f}" + (f" ({', '.join(f'{x:.1f}' for x in each)})" if len(each) > 1 else "")
+
+
 def render(pairs: list[tuple[dict, dict]], evals: list[dict], args) -> str:
     lines = [START, "", f"Measured {datetime.date.today()} by `make bench` on: {machine()}.", "",
              f"Training throughput: {args.warmup} warm-up steps, then {args.steps} timed steps, one torch "
-             "thread each, one run at a time, the two runs of a row back to back.", "",
-             "| task | ours | steps/s | beside | steps/s | ratio | asked | |", "|---|---|---:|---|---:|---:|---:|---|"]
+             f"thread, one run at a time; each algorithm of a row ran {args.repeats} times, alternating "
+             "with the other, and steps/s is their mean (the runs in brackets).", "",
+             "| task | ours | steps/s | against | steps/s | ratio | asked | |", "|---|---|---:|---|---:|---:|---:|---|"]
     sps = {}
     for ours, ref in pairs:
         _, _, need, asked = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
         ratio = ours["sps"] / ref["sps"]
         verdict = "" if need is None else ("met" if ratio >= need else "**not met**")
-        lines.append(f"| {ours['env']} | {ours['algo']} | {ours['sps']:.1f} | {ref['algo']} | {ref['sps']:.1f} "
+        lines.append(f"| {ours['env']} | {ours['algo']} | {runs(ours)} | {ref['algo']} | {runs(ref)} "
                      f"| {ratio:.2f} | {asked} | {verdict} |")
         sps.setdefault((ours["env"], ours["algo"]), ours["sps"])
         sps.setdefault((ref["env"], ref["algo"]), ref["sps"])
-    lines += ["", "A ratio is ours / beside in steps/s; mave's time per step is 1 / ratio times sac's.", "",
+    lines += ["", "A ratio is ours / against in steps/s; mave's time per step is 1 / ratio times sac's.", "",
               "Evaluation at the paper's settings: 10 deterministic rollouts, run to 1000 steps (early "
               "termination off), against a replay of the same actions from the same seeds timing "
               "`env.step` alone. `evaluate()` adds the 2 stochastic q_bias episodes and the model errors.",

@@ -106,20 +106,22 @@ class ActorCritic:
     # one iteration --------------------------------------------------------------------------
     def update(self, batch: Batch, k: float) -> dict[str, torch.Tensor]:
         """Algorithm 1 lines 10-14; returns detached losses (no host sync)."""
-        if self.compiled:  # k as a device tensor: a float argument would recompile each step
-            k = self.k_input.fill_(k)
+        if self.compiled:
+            k = self.k_input.fill_(k)  # a device scalar: a float argument would recompile each step
+            torch.compiler.cudagraph_mark_step_begin()  # one iteration: CUDA graphs may reuse memory
         loss_c = self.critic_objective(batch, k)
         step(self.critic_opt, loss_c)
-        out = {"critic_loss": loss_c.detach()}
+        out = {"critic_loss": loss_c}
         if self.actor_due():
             loss_a = self.actor_objective(batch)
             step(self.actor_opt, loss_a)
-            out["actor_loss"] = loss_a.detach()
+            out["actor_loss"] = loss_a
         out.update(self.update_model(batch))
         if self.targets_due():
             self.update_targets()
         self.updates += 1
-        return out
+        # detached copies: a CUDA graph's outputs are overwritten by its next replay
+        return {name: loss.detach().clone() if self.compiled else loss.detach() for name, loss in out.items()}
 
     def critic_update_loss(self, batch: Batch, k) -> torch.Tensor:
         """Eq. (12)'s loss from the algorithm's critic terms."""
@@ -235,7 +237,7 @@ class MAVE(ActorCritic):
         """Eq. (9) and (11): one Adam step on the transition and reward nets."""
         total, loss_p, loss_r = self.model_objective(batch)
         step(self.model_opt, total)
-        return {"transition_loss": loss_p.detach(), "reward_loss": loss_r.detach()}
+        return {"transition_loss": loss_p, "reward_loss": loss_r}
 
     @torch.no_grad()
     def model_errors(self, s, a, r, s_next) -> tuple[float, float]:

@@ -42,12 +42,13 @@ def test_replay_reproduces_the_recorded_trajectory():
 
 
 def test_report_keeps_the_hand_written_text(tmp_path):
-    pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 70.0}, {"algo": "sb3-sac", "env": "Hopper-v5", "sps": 50.0}),
+    pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 70.0, "runs": [69.0, 71.0]},
+              {"algo": "sb3-sac", "env": "Hopper-v5", "sps": 50.0, "runs": [50.0, 50.0]}),
              ({"algo": "mave", "env": "Hopper-v5", "sps": 30.0}, {"algo": "sac", "env": "Hopper-v5", "sps": 60.0})]
     evals = [{"env": "Hopper-v5", "steps": 10000, "bare_steps_per_s": 5000.0, "rollout_s": 2.2, "bare_s": 2.0,
               "evaluate_s": 3.0, "ratio": 1.1}]
-    section = render(pairs, evals, Namespace(warmup=5000, steps=1000))
-    assert "| Hopper-v5 | sac | 70.0 | sb3-sac | 50.0 | 1.40 | >= 1.4 | met |" in section
+    section = render(pairs, evals, Namespace(warmup=5000, steps=1000, repeats=2))
+    assert "| Hopper-v5 | sac | 70.0 (69.0, 71.0) | sb3-sac | 50.0 (50.0, 50.0) | 1.40 | >= 1.4 | met |" in section
     assert "| Hopper-v5 | mave | 30.0 | sac | 60.0 | 0.50 | time <= 1.6x | **not met** |" in section
     # evaluation's share of training for mave: 3 s against 500 steps at 30 steps/s
     assert "| 15% |" in section
@@ -60,6 +61,7 @@ def test_report_keeps_the_hand_written_text(tmp_path):
 
 
 @pytest.mark.parametrize("args,message", [(["--steps", "300"], "must be positive and divide --warmup"),
+                                          (["--repeats", "0"], "--repeats must be at least 1"),
                                           (["--tasks", "Hopper-v9"], "unknown environment 'Hopper-v9'")])
 def test_bad_input_is_one_line_and_writes_nothing(tmp_path, args, message):
     out = tmp_path / "B.md"
@@ -67,4 +69,4 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, args, message):
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode != 0
     assert message in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
-    assert not out.exists()
+    assert not out.exists() and not out.with_suffix(".json").exists()

@@ -32,6 +32,9 @@ class SB3View:
     def evaluation_policy(self):
         return lambda obs: self.act(obs, deterministic=True)
 
+    def evaluation_sampler(self, rng):
+        return self.act_with_logp  # SB3's own sampling, from torch's random stream
+
     @torch.no_grad()
     def act_with_logp(self, obs: np.ndarray):
         if not self.soft:

@@ -3,8 +3,8 @@
 An evaluation at the paper's settings is 10 deterministic rollouts of up to 1000 steps. Here the
 episodes run their full 1000 steps (early termination off where the task has it), the worst case
 and the one a trained agent reaches. The same episodes are then replayed action for action from
-the same seeds, timing env.step alone: the bare cost. Their ratio is what policy inference and
-bookkeeping add.
+the same seeds, in the same lockstep order, timing env.step alone: the bare cost. Their ratio is
+what policy inference and bookkeeping add.
 """
 from __future__ import annotations
 
@@ -24,19 +24,25 @@ def full_length_kwargs(env_id: str) -> dict:
 
 
 def replay_seconds(runner, episodes, seeds) -> float:
-    """Seconds of env.step alone over the recorded actions of each episode, from the same seeds."""
-    total = 0.0
-    for env, ep, seed in zip(runner.envs, episodes, seeds):
+    """Seconds of env.step alone over the recorded actions, from the same seeds.
+
+    The episodes advance in lockstep, one step of each live episode in turn, as the rollouts
+    advanced them: stepping one env to its end before the next keeps its simulation state in
+    cache and would be cheaper than any batched evaluation can be.
+    """
+    for env, seed in zip(runner.envs, seeds):
         env.reset(seed=int(seed))
-        start = time.perf_counter()
-        for action in ep.actions:
-            env.step(action)
-        total += time.perf_counter() - start
-    return total
+    envs = runner.envs[: len(episodes)]
+    start = time.perf_counter()
+    for t in range(max(len(ep) for ep in episodes)):
+        for env, ep in zip(envs, episodes):
+            if t < len(ep):
+                env.step(ep.actions[t])
+    return time.perf_counter() - start
 
 
-def measure_eval(env_id: str, algo: str = "mave", repeats: int = 2) -> dict:
-    """Median over `repeats` of: the 10 rollouts, their bare replay, and the whole evaluate()."""
+def measure_eval(env_id: str, algo: str = "mave", repeats: int = 3) -> dict:
+    """Medians over `repeats` of: the 10 rollouts, their bare replay, the whole evaluate()."""
     import torch
 
     from baselines.registry import AGENTS
@@ -64,5 +70,7 @@ def measure_eval(env_id: str, algo: str = "mave", repeats: int = 2) -> dict:
         whole.append(time.perf_counter() - start)
     runner.close()
     rollout_s, bare_s, whole_s = (float(np.median(x)) for x in (rollout, bare, whole))
+    # each rollout against its own replay, measured moments apart: the median of those ratios
+    ratio = float(np.median(np.array(rollout) / np.array(bare)))
     return {"env": env_id, "algo": algo, "steps": steps, "rollout_s": rollout_s, "bare_s": bare_s,
-            "evaluate_s": whole_s, "bare_steps_per_s": steps / bare_s, "ratio": rollout_s / bare_s}
+            "evaluate_s": whole_s, "bare_steps_per_s": steps / bare_s, "ratio": ratio}

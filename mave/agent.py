@@ -77,18 +77,17 @@ class ActorCritic:
         per-op overhead costs more than the arithmetic. Elsewhere the torch actor.
         """
         if self.device.type == "cpu":
-            return self.actor.numpy_sampler(rng, live=True)
+            draw = self.actor.numpy_sampler(rng, live=True)
+            return lambda obs: draw(obs)[0]
         return lambda obs: self.act(obs, deterministic=False)
 
     def evaluation_policy(self):
         """The deterministic policy as a NumPy function, its weights copied now (DESIGN 6.11)."""
         return self.actor.numpy_mode()
 
-    @torch.inference_mode()
-    def act_with_logp(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        s = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
-        a, logp = self.actor.sample(s)
-        return a.cpu().numpy(), logp.cpu().numpy()
+    def evaluation_sampler(self, rng: np.random.Generator):
+        """(a, log pi(a|s)) for a batch of states, as NumPy, its weights copied now (for q_bias)."""
+        return self.actor.numpy_sampler(rng)
 
     @torch.no_grad()
     def min_q(self, s: np.ndarray, a: np.ndarray) -> np.ndarray:

@@ -38,7 +38,8 @@ class EpisodeRunner:
                 seeds: list[int]) -> list[Episode]:
         envs = self.envs[: len(seeds)]
         obs = np.stack([env.reset(seed=int(sd))[0] for env, sd in zip(envs, seeds)]).astype(np.float32)
-        trace = [{"obs": [], "act": [], "rew": [], "next": [], "logp": []} for _ in envs]
+        first = obs.copy()
+        acts, rews, nexts, logp_rows = ([[] for _ in envs] for _ in range(4))
         live = list(range(len(envs)))
         terminated = [False] * len(envs)
         while live:
@@ -47,24 +48,26 @@ class EpisodeRunner:
             still = []
             for j, i in enumerate(live):
                 nxt, r, term, trunc, _ = envs[i].step(actions[j])
-                nxt = np.asarray(nxt, dtype=np.float32)
-                tr = trace[i]
-                tr["obs"].append(obs[i].copy())  # obs[i] is overwritten below
-                tr["act"].append(actions[j])
-                tr["rew"].append(r)
-                tr["next"].append(nxt)
-                if logps is not None:
-                    tr["logp"].append(logps[j])
+                nxt = np.array(nxt, dtype=np.float32)  # a copy: an env may reuse its buffer
                 obs[i] = nxt
+                nexts[i].append(nxt)
+                acts[i].append(actions[j])
+                rews[i].append(r)
+                if logps is not None:
+                    logp_rows[i].append(logps[j])
                 if term or trunc:
                     terminated[i] = bool(term)
                 else:
                     still.append(i)
             live = still
-        return [Episode(np.array(tr["obs"]), np.array(tr["act"], dtype=np.float32),
-                        np.array(tr["rew"], dtype=np.float64), np.array(tr["next"]),
-                        np.array(tr["logp"]) if tr["logp"] else None, terminated[i])
-                for i, tr in enumerate(trace)]
+        episodes = []
+        for i in range(len(envs)):
+            next_obs = np.array(nexts[i])
+            # s_t is s'_{t-1}: only the first state needs its own record
+            episodes.append(Episode(np.concatenate([first[i: i + 1], next_obs[:-1]]),
+                                    np.array(acts[i], dtype=np.float32), np.array(rews[i], dtype=np.float64),
+                                    next_obs, np.array(logp_rows[i]) if logp_rows[i] else None, terminated[i]))
+        return episodes
 
     def close(self) -> None:
         for env in self.envs:
@@ -119,7 +122,9 @@ def evaluate(agent, runner: EpisodeRunner, cfg, eval_index: int) -> dict:
     if errors is not None:
         row["model_state_mse"], row["model_reward_mse"] = errors
     if eval_index % cfg.qbias_every == 0 and cfg.qbias_episodes > 0:
-        stoch = runner.rollout(agent.act_with_logp, episode_seeds(cfg.seed, eval_index, 2, cfg.qbias_episodes))
+        # the policy's noise has its own stream too, fixed by (run seed, evaluation index)
+        sampler = agent.evaluation_sampler(np.random.default_rng(episode_seeds(cfg.seed, eval_index, 3, 1)))
+        stoch = runner.rollout(sampler, episode_seeds(cfg.seed, eval_index, 2, cfg.qbias_episodes))
         alpha = cfg.alpha if agent.soft else 0.0
         row["q_bias"] = q_bias(agent, stoch, cfg.gamma, alpha, cfg.qbias_tail_tol)
     return row

@@ -98,8 +98,13 @@ class TanhModeActor(nn.Module):
         return lambda s: np.tanh(mean(s))
 
     def numpy_sampler(self, rng: np.random.Generator, live: bool = False):
-        """The action `sample` draws (without its log-prob), as a NumPy function drawing from rng."""
-        return self.numpy_mode(live)
+        """`sample` as a NumPy function: a deterministic actor's action, with log-prob 0."""
+        mode = self.numpy_mode(live)
+
+        def draw(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            a = mode(s)
+            return a, np.zeros(a.shape[:-1], dtype=np.float32)
+        return draw
 
 
 class GaussianPolicy(TanhModeActor):
@@ -130,18 +135,22 @@ class GaussianPolicy(TanhModeActor):
         return torch.tanh(out[0]), (F.softplus(out[1]) + self.min_std).clamp(max=self.max_std)
 
     def numpy_sampler(self, rng: np.random.Generator, live: bool = False):
-        """`sample`'s action (not its log-prob) as a NumPy function, the noise drawn from rng."""
+        """`sample` as a NumPy function of a (B, obs) or (obs,) array, the noise drawn from rng."""
         mean_net, std_net = numpy_member(self.net, 0, live), numpy_member(self.net, 1, live)
 
-        @np.errstate(invalid="ignore")  # a diverged actor gives NaN; the loop's check stops the run
-        def draw(s: np.ndarray) -> np.ndarray:
+        @np.errstate(invalid="ignore", over="ignore")  # a diverged actor: the loop's check stops it
+        def draw(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             out_mean, out_std = mean_net(s), std_net(s)
             noise = rng.standard_normal(out_mean.shape, dtype=np.float32)
             if self.squashed:
-                return np.tanh(out_mean + np.exp(np.clip(out_std, -20.0, 2.0)) * noise)
-            std = np.minimum(np.logaddexp(0.0, out_std) + self.min_std, self.max_std)  # softplus
-            u = np.tanh(out_mean) + std * noise
-            return np.clip(u, -1.0, 1.0) if self.clip else u
+                mean, std = out_mean, np.exp(np.clip(out_std, -20.0, 2.0))
+            else:  # softplus, floored and capped as in `distribution`
+                mean, std = np.tanh(out_mean), np.minimum(np.logaddexp(0.0, out_std) + self.min_std, self.max_std)
+            u = mean + std * noise
+            logp = (-0.5 * noise ** 2 - np.log(std) - 0.5 * math.log(2 * math.pi)).sum(-1)
+            if not self.squashed:
+                return (np.clip(u, -1.0, 1.0) if self.clip else u), logp
+            return np.tanh(u), logp - (2.0 * (math.log(2.0) - u - np.logaddexp(0.0, -2.0 * u))).sum(-1)
         return draw
 
     def sample(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

@@ -81,19 +81,28 @@ def test_numpy_evaluation_policy_matches_torch_mode(actor):
 
 
 @pytest.mark.parametrize("squashed", [False, True])
-def test_numpy_behaviour_sampler_draws_what_torch_sample_draws(squashed):
+def test_numpy_sampler_draws_what_torch_sample_draws(squashed, monkeypatch):
     torch.manual_seed(0)
     pi = GaussianPolicy(OBS, ACT, 32, squashed=squashed)
     with torch.no_grad():
         pi.net.layers[-1].bias[1].fill_(-0.5)  # a std well inside (min_std, max_std)
     s = np.random.default_rng(1).normal(size=(64, OBS)).astype(np.float32)
-    got = pi.numpy_sampler(np.random.default_rng(7))(s)
+    got_a, got_logp = pi.numpy_sampler(np.random.default_rng(7))(s)
     noise = torch.as_tensor(np.random.default_rng(7).standard_normal((64, ACT), dtype=np.float32))
+    monkeypatch.setattr(torch, "randn_like", lambda like: noise)  # sample() on the same noise
     with torch.no_grad():
-        mean, std = pi.distribution(torch.as_tensor(s))
-        u = mean + std * noise
-        expected = torch.tanh(u) if squashed else u.clamp(-1.0, 1.0)
-    np.testing.assert_allclose(got, expected.numpy(), atol=1e-5)
+        a, logp = pi.sample(torch.as_tensor(s))
+    assert np.abs(got_a).max() <= 1.0 and np.ptp(got_logp) > 0.1
+    np.testing.assert_allclose(got_a, a.numpy(), atol=1e-5)
+    np.testing.assert_allclose(got_logp, logp.numpy(), atol=1e-4)
+
+
+def test_deterministic_sampler_gives_the_mode_and_zero_logp():
+    actor = DeterministicPolicy(OBS, ACT, 16)
+    s = np.random.default_rng(0).normal(size=(4, OBS)).astype(np.float32)
+    a, logp = actor.numpy_sampler(np.random.default_rng(0))(s)
+    np.testing.assert_allclose(a, actor.numpy_mode()(s))
+    assert logp.shape == (4,) and not logp.any()
 
 
 def test_live_sampler_follows_the_optimiser_and_takes_one_state():

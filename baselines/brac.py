@@ -1,7 +1,8 @@
 """BRAC, on-line, as the paper describes it (Section 6, DESIGN 6.14): SAC plus
 alpha_d * KL(pi_theta || pi_old) in the actor loss, pi_old a lagged copy of the actor.
 
-`brac_variant=value` puts the penalty into the critic target instead (BRAC's value penalty).
+`brac_variant=value` is BRAC-v as Wu et al. (2019) publish it: the penalty in the critic target
+as well as in the actor loss. pi_old stays the lagged actor (tau `brac_old_tau`) in both variants.
 """
 from __future__ import annotations
 
@@ -37,11 +38,10 @@ class BRAC(SAC):
 
     def policy_loss(self, batch: Batch) -> torch.Tensor:
         loss = super().policy_loss(batch)
-        if self.cfg.brac_variant == "policy":
-            loss = loss + self.cfg.alpha_d * self.kl_to_old(batch.s).mean()
-        return loss
+        return loss + self.cfg.alpha_d * self.kl_to_old(batch.s).mean()  # in both variants
 
     def critic_terms(self, batch: Batch, k: float) -> tuple[torch.Tensor, torch.Tensor]:
+        """SAC's terms; BRAC-v subtracts gamma alpha_d KL(pi || pi_old)(s') from the target."""
         prediction, target = super().critic_terms(batch, k)
         if self.cfg.brac_variant == "value":
             with torch.no_grad():

@@ -15,5 +15,5 @@ class SAC(ActorCritic):
             a_next, logp_next = self.next_action(batch.s_next)
             min_q_next = self.critic_target(batch.s_next, a_next).min(0).values
             target = losses.soft_td_target(batch.r, min_q_next, logp_next, batch.not_done,
-                                           self.cfg.gamma, self.cfg.alpha)
+                                           self.cfg.gamma, self.alpha)
         return self.critic(batch.s, batch.a), target

@@ -1,11 +1,13 @@
 """Stable-Baselines3's own SAC and TD3 with the shared hyperparameters, as an outside reference.
 
 They run SB3's loop, not ours; a callback runs our evaluation every `eval_interval` steps and
-writes the same eval.csv. SB3's SAC policy is the squashed one, so compare it with our
-`sac --set policy=squashed`. A killed SB3 run is not resumed: it starts again from step 0.
+writes the same eval.csv. Their presets (sweeps/algorithms.yaml) carry the settings of our
+`sac-ref` and `td3-ref`, so each pair implements one algorithm. A killed SB3 run is not resumed:
+it starts again from step 0.
 """
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -14,6 +16,7 @@ import torch
 
 from mave import runlog
 from mave.config import Config
+from mave.errors import ConfigError
 from mave.envs import make_env
 from mave.evaluate import EpisodeRunner, evaluate
 
@@ -32,27 +35,45 @@ class SB3View:
     def evaluation_policy(self):
         return lambda obs: self.act(obs, deterministic=True)
 
-    def evaluation_sampler(self, rng):
-        return self.act_with_logp  # SB3's own sampling, from torch's random stream
+    def tensor(self, x: np.ndarray) -> torch.Tensor:
+        return torch.as_tensor(np.asarray(x, dtype=np.float32), device=self.model.device)
 
-    @torch.no_grad()
-    def act_with_logp(self, obs: np.ndarray):
+    def evaluation_sampler(self, rng: np.random.Generator):
+        """(a, log pi(a|s)) with the noise drawn from rng, as ours: fixed by (run seed, evaluation
+        index) and leaving torch's stream, which SB3's own training draws from, untouched."""
         if not self.soft:
-            return self.act(obs, deterministic=True), np.zeros(len(obs))
-        a, logp = self.model.actor.action_log_prob(torch.as_tensor(obs, dtype=torch.float32))
-        return a.numpy(), logp.numpy()
+            return lambda obs: (self.act(obs, deterministic=True), np.zeros(len(obs)))
+
+        @torch.no_grad()
+        def draw(obs: np.ndarray):
+            mean, log_std, _ = self.model.actor.get_action_dist_params(self.tensor(obs))
+            noise = self.tensor(rng.standard_normal(tuple(mean.shape), dtype=np.float32))
+            u = mean + log_std.exp() * noise
+            a = torch.tanh(u)
+            # SB3's squashed log-prob, its epsilon included (TanhBijector.log_prob_correction)
+            logp = (-0.5 * noise.pow(2) - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
+            logp = logp - torch.log(1.0 - a.pow(2) + 1e-6).sum(-1)
+            return a.cpu().numpy(), logp.cpu().numpy()
+        return draw
+
+    def entropy_weight(self) -> float:
+        """SB3's alpha now (its log_ent_coef when tuned), 0 for TD3."""
+        if not self.soft:
+            return 0.0
+        log_coef = getattr(self.model, "log_ent_coef", None)
+        return float(log_coef.detach().exp()) if log_coef is not None else float(self.model.ent_coef_tensor)
 
     @torch.no_grad()
     def min_q(self, s: np.ndarray, a: np.ndarray) -> np.ndarray:
-        qs = self.model.critic(torch.as_tensor(s, dtype=torch.float32), torch.as_tensor(a, dtype=torch.float32))
-        return torch.cat(qs, dim=1).min(1).values.numpy()
+        qs = self.model.critic(self.tensor(s), self.tensor(a))
+        return torch.cat(qs, dim=1).min(1).values.cpu().numpy()
 
     @torch.no_grad()
     def policy_std(self, obs: np.ndarray) -> float | None:
         """Mean std of SAC's Gaussian before tanh (as ours for `policy=squashed`); None for TD3."""
         if not self.soft:
             return None
-        _, log_std, _ = self.model.actor.get_action_dist_params(torch.as_tensor(obs, dtype=torch.float32))
+        _, log_std, _ = self.model.actor.get_action_dist_params(self.tensor(obs))
         return float(log_std.exp().mean())
 
     def model_errors(self, s, a, r, s_next):
@@ -64,14 +85,21 @@ def build_model(cfg: Config, env):
     from stable_baselines3.common.noise import NormalActionNoise
 
     act_dim = env.action_space.shape[0]
+    noise = (NormalActionNoise(np.zeros(act_dim), np.full(act_dim, cfg.explore_noise))
+             if cfg.explore_noise > 0 else None)
     common = dict(learning_rate=cfg.lr_actor, buffer_size=min(cfg.buffer_size, cfg.total_steps),
                   learning_starts=cfg.warmup_steps, batch_size=cfg.batch_size, tau=cfg.tau_critic,
-                  gamma=cfg.gamma, train_freq=1, gradient_steps=cfg.updates_per_step,
-                  action_noise=NormalActionNoise(np.zeros(act_dim), np.full(act_dim, cfg.explore_noise)),
+                  gamma=cfg.gamma, train_freq=1, gradient_steps=cfg.updates_per_step, action_noise=noise,
                   policy_kwargs={"net_arch": [cfg.hidden, cfg.hidden]}, seed=cfg.seed, device=cfg.device,
                   verbose=0)
     if cfg.agent == "sb3-sac":
-        return SAC("MlpPolicy", env, ent_coef=cfg.alpha, **common)
+        tuned = cfg.alpha_tuning == "auto"
+        return SAC("MlpPolicy", env, ent_coef=f"auto_{cfg.alpha_init}" if tuned else cfg.alpha,
+                   target_entropy="auto" if cfg.target_entropy == "auto" else float(cfg.target_entropy),
+                   **common)
+    if cfg.tau_actor != cfg.tau_critic:
+        raise ConfigError(f"sb3-td3 has one tau for actor and critic targets; got tau_actor={cfg.tau_actor}, "
+                          f"tau_critic={cfg.tau_critic}")
     return TD3("MlpPolicy", env, policy_delay=cfg.policy_delay, target_policy_noise=cfg.target_noise,
                target_noise_clip=cfg.target_noise_clip, **common)
 

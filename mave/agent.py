@@ -14,8 +14,8 @@ import torch
 
 from . import losses
 from .buffer import Batch, ReplayBuffer
-from .config import Config
-from .nets import GaussianPolicy, RewardModel, TransitionModel, TwinCritic
+from .config import Config, target_entropy
+from .nets import GaussianPolicy, RewardModel, Temperature, TransitionModel, TwinCritic
 from .optim import adam
 from .terminals import alive_rule
 
@@ -45,6 +45,12 @@ class ActorCritic:
                              else copy.deepcopy(self.actor).requires_grad_(False))
         self.actor_opt = adam(self.actor.parameters(), cfg.lr_actor)
         self.critic_opt = adam(self.critic.parameters(), cfg.lr_critic)
+        # alpha: Table 1's constant, or learned toward a target entropy (alpha_tuning=auto)
+        self.temperature = None
+        if cfg.alpha_tuning == "auto":
+            self.temperature = Temperature(cfg.alpha_init).to(self.device)
+            self.temperature_opt = adam(self.temperature.parameters(), cfg.lr_actor)
+            self.target_entropy = target_entropy(cfg, act_dim)
         self.updates = 0
         # the losses, compiled when `compile` asks; the optimiser steps stay eager (and fused)
         self.compiled = cfg.compile != "off"
@@ -116,6 +122,8 @@ class ActorCritic:
             loss_a = self.actor_objective(batch)
             step(self.actor_opt, loss_a)
             out["actor_loss"] = loss_a
+            if self.temperature is not None:
+                out["alpha_loss"] = self.update_temperature(batch)
         out.update(self.update_model(batch))
         if self.targets_due():
             self.update_targets()
@@ -126,6 +134,23 @@ class ActorCritic:
     def critic_update_loss(self, batch: Batch, k) -> torch.Tensor:
         """Eq. (12)'s loss from the algorithm's critic terms."""
         return losses.critic_loss(*self.critic_terms(batch, k))
+
+    @property
+    def alpha(self):
+        """The entropy weight the losses use: a float, or the learned alpha as a detached tensor."""
+        return self.cfg.alpha if self.temperature is None else self.temperature().detach()
+
+    def entropy_weight(self) -> float:
+        """alpha now, as a number (q_bias's soft return); 0 for an agent whose critic is not soft."""
+        return float(self.alpha) if self.soft else 0.0
+
+    def update_temperature(self, batch: Batch) -> torch.Tensor:
+        """One Adam step on log alpha, at fresh samples of the just-updated policy."""
+        with torch.no_grad():
+            logp = self.actor.sample(batch.s)[1]
+        loss = losses.temperature_loss(self.temperature.log_alpha, logp, self.target_entropy)
+        step(self.temperature_opt, loss)
+        return loss
 
     def actor_due(self) -> bool:
         return True
@@ -146,7 +171,7 @@ class ActorCritic:
         """-J(theta), Eq. (16); the critic's weights are frozen so only the actor gets gradients."""
         a_pi, logp_pi = self.actor.sample(batch.s)
         min_q_pi = self.critic(batch.s, a_pi, frozen=True).min(0).values
-        return losses.actor_loss(min_q_pi, logp_pi, self.cfg.alpha)
+        return losses.actor_loss(min_q_pi, logp_pi, self.alpha)
 
     def update_model(self, batch: Batch) -> dict[str, torch.Tensor]:
         return {}
@@ -172,6 +197,8 @@ class ActorCritic:
                 "actor_opt": self.actor_opt, "critic_opt": self.critic_opt}
         if self.actor_target is not self.actor:
             mods["actor_target"] = self.actor_target
+        if self.temperature is not None:
+            mods.update(temperature=self.temperature, temperature_opt=self.temperature_opt)
         return mods
 
     def state_dict(self) -> dict:
@@ -228,9 +255,10 @@ class MAVE(ActorCritic):
             min_q = q_next.min(0).values
             not_done_model = (self.alive(s_pred).to(not_done.dtype) if self.alive is not None
                               else not_done)
-            y_real = losses.soft_td_target(r, min_q[:n], logp_next, not_done, cfg.gamma, cfg.alpha)
+            alpha = self.alpha
+            y_real = losses.soft_td_target(r, min_q[:n], logp_next, not_done, cfg.gamma, alpha)
             y_model = losses.soft_model_based_target(r_model, min_q[n:], logp_next, not_done_model,
-                                                     not_done, cfg.gamma, cfg.alpha)
+                                                     not_done, cfg.gamma, alpha)
         # MAVE-Q: the buffer a stands in for a_bar in the current Q
         if cfg.ablation == "action":
             q_buffer = q_on_policy = self.critic(s, a)

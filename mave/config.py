@@ -18,6 +18,7 @@ CHOICES = {
     "model_terminal": ("rule", "buffer"),
     "critic_loss_form": ("paper", "blend"),
     "next_action_at": ("real", "predicted"),
+    "alpha_tuning": ("fixed", "auto"),
 }
 
 
@@ -40,6 +41,10 @@ class Config:
     gamma: float = 0.99
     explore_noise: float = 0.2  # Table 1 "var", read as the noise std (DESIGN 6.7)
     alpha: float = 0.1
+    # the `-ref` presets' SAC (DESIGN 6.18): alpha learned toward a target entropy, Haarnoja et al. 2018b
+    alpha_tuning: str = "fixed"
+    alpha_init: float = 1.0  # the first alpha when tuned (softlearning's and SB3's)
+    target_entropy: str = "auto"  # "auto": -|A|; else a number (MBPO's per-task ones)
     beta: float = 0.1  # appears in no equation; kept so config.json records it
     alpha_d: float = 0.1
     eta: float = 0.9999999995
@@ -181,5 +186,17 @@ def check(cfg: Config) -> None:
         raise ConfigError(f"gamma must lie in (0, 1), got {cfg.gamma}")
     if not 0.0 < cfg.eta < 1.0:
         raise ConfigError(f"eta must lie in (0, 1), got {cfg.eta}")
+    if cfg.target_entropy != "auto":
+        try:
+            float(cfg.target_entropy)
+        except ValueError:
+            raise ConfigError(f"target_entropy takes 'auto' or a number, got {cfg.target_entropy!r}") from None
+    if cfg.alpha_init <= 0:
+        raise ConfigError(f"alpha_init must be positive, got {cfg.alpha_init}")
     if cfg.warmup_steps < 0 or cfg.t1 <= 0:
         raise ConfigError("warmup_steps must be >= 0 and t1 > 0")
+
+
+def target_entropy(cfg: Config, act_dim: int) -> float:
+    """The entropy the tuned alpha steers toward: -|A| for "auto" (Haarnoja et al. 2018b)."""
+    return -float(act_dim) if cfg.target_entropy == "auto" else float(cfg.target_entropy)

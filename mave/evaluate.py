@@ -121,8 +121,7 @@ def evaluate(agent, runner: EpisodeRunner, cfg, eval_index: int) -> dict:
         # the policy's noise has its own stream too, fixed by (run seed, evaluation index)
         sampler = agent.evaluation_sampler(np.random.default_rng(episode_seeds(cfg.seed, eval_index, 3, 1)))
         stoch = runner.rollout(sampler, episode_seeds(cfg.seed, eval_index, 2, cfg.qbias_episodes))
-        alpha = cfg.alpha if agent.soft else 0.0
-        row["q_bias"] = q_bias(agent, stoch, cfg.gamma, alpha, cfg.qbias_tail_tol)
+        row["q_bias"] = q_bias(agent, stoch, cfg.gamma, agent.entropy_weight(), cfg.qbias_tail_tol)
         # the model where the target queries it: at actions sampled from the policy, as a_bar is
         errors = agent.model_errors(*(np.concatenate([getattr(ep, f) for ep in stoch])
                                       for f in ("obs", "actions", "rewards", "next_obs")))

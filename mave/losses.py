@@ -98,6 +98,12 @@ def actor_loss(min_q_pi: torch.Tensor, logp_pi: torch.Tensor, alpha: float) -> t
     return (alpha * logp_pi - min_q_pi).mean()
 
 
+def temperature_loss(log_alpha: torch.Tensor, logp_pi: torch.Tensor, target_entropy: float) -> torch.Tensor:
+    """J(alpha) = E[-alpha (log pi(a|s) + H_target)] in log alpha, as SB3 and softlearning take it
+    (Haarnoja et al. 2018b, Eq. 18); not one of the paper's equations: only the `-ref` presets use it."""
+    return -(log_alpha * (logp_pi + target_entropy).detach()).mean()
+
+
 @torch.no_grad()
 def soft_update(target: nn.Module, source: nn.Module, tau: float) -> None:
     """w' <- tau w + (1 - tau) w', Algorithm 1 line 14."""

@@ -246,3 +246,14 @@ class RewardModel(nn.Module):
 
     def forward(self, s: torch.Tensor, a: torch.Tensor, s_next: torch.Tensor) -> torch.Tensor:
         return self.net(torch.cat([s, a, s_next], dim=-1))[0].squeeze(-1)
+
+
+class Temperature(nn.Module):
+    """SAC's learned entropy weight, alpha = exp(log_alpha) (the `-ref` presets' alpha_tuning=auto)."""
+
+    def __init__(self, alpha_init: float):
+        super().__init__()
+        self.log_alpha = nn.Parameter(torch.tensor(math.log(alpha_init)))
+
+    def forward(self) -> torch.Tensor:
+        return self.log_alpha.exp()

@@ -41,7 +41,28 @@ brac:
   agent: brac
 mbpo:
   agent: mbpo
-sb3-sac:             # Stable-Baselines3's SAC (squashed policy): compare with sac --set policy=squashed
+# Baselines as their authors published them (DESIGN 6.18); every setting and its source is in
+# docs/REPRODUCTION.md "Reference baselines". Keys not named here keep Table 1's value.
+sac-ref:             # Haarnoja et al. 2018b as softlearning and SB3 run it
+  agent: sac
+  policy: squashed
+  alpha_tuning: auto
+  alpha_init: 1.0
+  target_entropy: auto  # -|A|
+  explore_noise: 0.0    # SAC explores by its own samples only
+td3-ref:             # sfujim/TD3 main.py and TD3.py
+  agent: td3
+  tau_actor: 0.005
+  explore_noise: 0.1
+# Stable-Baselines3's own implementations, with the settings of the -ref preset they check
+sb3-sac:
   agent: sb3-sac
+  policy: squashed
+  alpha_tuning: auto
+  alpha_init: 1.0
+  target_entropy: auto
+  explore_noise: 0.0
 sb3-td3:
   agent: sb3-td3
+  tau_actor: 0.005
+  explore_noise: 0.1

@@ -68,7 +68,8 @@ def plan(grid: str, profile: str, seeds: str | None = None, tasks: str | None = 
     seed_list = parse_seeds(seeds if seeds else scope.get("seeds", table["seeds"]))
     overrides = parse_set(sets or [])
     spec.check_writable(results)
-    jobs = [Job(a, t, s, profile) for a in chosen for t in task_list for s in seed_list]
+    # seed outermost: a sweep stopped part-way holds every algorithm and task at its first seeds
+    jobs = [Job(a, t, s, profile) for s in seed_list for t in task_list for a in chosen]
     # every config resolves, so no run fails on its settings half-way through
     configs = {job: spec.build_config(job.algo, job.env, job.seed, job.profile, None, overrides) for job in jobs}
     if not jobs:

@@ -1,12 +1,12 @@
-# make validate: about an hour on 2 cores. Table 1's nets (256 units); our SAC takes the
-# squashed policy here, like SB3's, so the two implement the same algorithm.
-total_steps: 10000
-t1: 3333  # T/3, Hopper T/6 (DESIGN 5); only the MAVE family uses it
+# make validate: 30k steps, where SAC's return is far from the random policy's on both tasks
+# (the grid's learning thresholds), 3 seeds. About 2 hours of both cores (README). Algorithms keep
+# their own presets: no key here changes a policy or a loss.
+total_steps: 30000
+t1: 10000  # T/3, Hopper T/6 (DESIGN 5); only the MAVE family uses it
 warmup_steps: 1000
 env_overrides:
-  Hopper-v5: {t1: 1667}
-policy: squashed
+  Hopper-v5: {t1: 5000}
 eval_interval: 1000
 eval_episodes: 5
-qbias_every: 5
+qbias_every: 2
 checkpoint_every: 5000

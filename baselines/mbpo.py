@@ -1,17 +1,20 @@
-"""MBPO-style baseline (Janner et al., 2019) on the shared core (DESIGN 6.15).
+"""MBPO-style baseline (Janner et al., 2019) on the shared core (DESIGN 6.15, 6.18).
 
 A probabilistic ensemble of Gaussian nets, retrained every `mbpo_train_every` env steps on
 the replay buffer with a holdout set and early stopping; short branched rollouts from buffer
 states with a random elite per step; a model buffer; SAC updates on 5% real, 95% model data.
+`mbpo` keeps Table 1's shared settings; `mbpo-ref` (sweeps/algorithms.yaml) sets the keys that
+make it the authors' MBPO (jannerm/mbpo): their nets, bootstrap, best snapshots, model-buffer
+sizing, truncated model observations, updates per step and tuned alpha.
 """
 from __future__ import annotations
 
+import math
 
 import torch
 from torch import nn
 from torch.nn import functional as F
 
-from mave import losses
 from mave.agent import step
 from mave.buffer import Batch, ReplayBuffer
 from mave.optim import adam
@@ -20,6 +23,7 @@ from mave.terminals import alive_rule
 from .sac import SAC
 
 # [min epoch, max epoch, min length, max length], epochs of 1000 steps: MBPO's configurations
+# (Humanoid: the initial release's; mbpo-ref sets examples/config/humanoid/0.py's 20,300,1,25)
 ROLLOUT_SCHEDULES = {"Hopper": (20, 150, 1, 15), "Walker2d": (20, 150, 1, 1),
                      "HalfCheetah": (20, 150, 1, 1), "Ant": (20, 100, 1, 25), "Humanoid": (20, 300, 1, 20)}
 
@@ -50,11 +54,13 @@ def not_terminated(env_id: str, s_next: torch.Tensor) -> torch.Tensor:
 class GaussianEnsemble(nn.Module):
     """E nets (s, a) -> N(mean, var) over (s' - s, r), with MBPO's soft-bounded log-variance."""
 
-    def __init__(self, members: int, obs_dim: int, act_dim: int, hidden: int, elites: int):
+    def __init__(self, members: int, obs_dim: int, act_dim: int, hidden: int, elites: int,
+                 depth: int = 2, activation: str = "relu", weight_decay: tuple[float, ...] = ()):
         super().__init__()
         from mave.nets import BatchedMLP
         self.out_dim = obs_dim + 1
-        self.net = BatchedMLP(members, obs_dim + act_dim, 2 * self.out_dim, hidden)
+        self.net = BatchedMLP(members, obs_dim + act_dim, 2 * self.out_dim, hidden, depth, activation)
+        self.weight_decay = weight_decay  # per layer, on the weights (not biases), as MBPO's FC layers
         self.max_logvar = nn.Parameter(torch.full((self.out_dim,), 0.5))
         self.min_logvar = nn.Parameter(torch.full((self.out_dim,), -10.0))
         self.register_buffer("in_mean", torch.zeros(obs_dim + act_dim))
@@ -72,49 +78,90 @@ class GaussianEnsemble(nn.Module):
         """Gaussian negative log-likelihood per member, plus MBPO's log-variance bound penalty."""
         mean, logvar = self(x)
         per_member = (((mean - y).pow(2) * torch.exp(-logvar)) + logvar).mean((-1, -2))
-        return per_member.sum() + 0.01 * (self.max_logvar.sum() - self.min_logvar.sum())
+        return per_member.sum() + 0.01 * (self.max_logvar.sum() - self.min_logvar.sum()) + self.decay_penalty()
+
+    def decay_penalty(self) -> torch.Tensor | float:
+        """sum over layers of decay * ||W||^2 / 2 (tf.nn.l2_loss), all members together."""
+        return sum(d * 0.5 * layer.weight.pow(2).sum()
+                   for d, layer in zip(self.weight_decay, self.net.layers) if d)
 
 
 class MBPO(SAC):
     def __init__(self, cfg, obs_dim: int, act_dim: int):
         super().__init__(cfg, obs_dim, act_dim)
-        self.ensemble = GaussianEnsemble(cfg.mbpo_ensemble, obs_dim, act_dim, cfg.hidden,
-                                         cfg.mbpo_elites).to(self.device)
+        # the model sees and predicts the observation's first `model_dims` entries (MBPO's
+        # truncated Ant and Humanoid); the rest of a model state is carried from where it started
+        self.model_dims = cfg.mbpo_model_obs_dims or obs_dim
+        decay = tuple(float(x) for x in cfg.mbpo_weight_decay.split(",")) if cfg.mbpo_weight_decay else ()
+        self.ensemble = GaussianEnsemble(cfg.mbpo_ensemble, self.model_dims, act_dim, cfg.mbpo_hidden or cfg.hidden,
+                                         cfg.mbpo_elites, cfg.mbpo_layers, cfg.mbpo_activation,
+                                         decay).to(self.device)
         self.model_opt = adam(self.ensemble.parameters(), cfg.lr_dynamics)
         self.schedule = task_schedule(cfg.env, cfg.mbpo_schedule)
-        capacity = cfg.mbpo_rollouts_per_step * cfg.mbpo_epoch_length * cfg.mbpo_retain_epochs \
-            * max(self.schedule[2], self.schedule[3])
-        self.model_buffer = ReplayBuffer(obs_dim, act_dim, min(capacity, cfg.mbpo_max_model_buffer), cfg.device)
+        self.model_buffer = ReplayBuffer(obs_dim, act_dim, self.model_buffer_capacity(0), cfg.device)
+
+    def model_buffer_capacity(self, t: int) -> int:
+        """Rollouts per epoch times the rollout length times retained epochs: at the current length
+        (MBPO's _reallocate_model_pool) or at the schedule's longest; capped by mbpo_max_model_buffer."""
+        cfg = self.cfg
+        length = (rollout_length(t // cfg.mbpo_epoch_length, self.schedule) if cfg.mbpo_model_buffer == "current"
+                  else max(self.schedule[2], self.schedule[3]))
+        capacity = cfg.mbpo_rollouts_per_step * cfg.mbpo_epoch_length * cfg.mbpo_retain_epochs * length
+        return min(capacity, cfg.mbpo_max_model_buffer) if cfg.mbpo_max_model_buffer else capacity
+
+    def model_data(self, s, a, r, s_next) -> tuple[torch.Tensor, torch.Tensor]:
+        """The ensemble's inputs (s, a) and targets (s' - s, r), on the model's dims of s."""
+        d = self.model_dims
+        return torch.cat([s[:, :d], a], -1), torch.cat([s_next[:, :d] - s[:, :d], r[:, None]], -1)
 
     # the model ---------------------------------------------------------------------------
     def train_model(self, buffer: ReplayBuffer, generator: torch.Generator) -> None:
-        """Fit the ensemble on all real data, early-stopped on a holdout; keep the best elites."""
+        """Fit the ensemble on all real data, early-stopped on a holdout; keep the best elites.
+
+        With `mbpo_bootstrap` each member draws its own resample of the training rows once per
+        fit (MBPO's bnn.py); with `mbpo_best_snapshot` each member ends at the weights of its best
+        holdout epoch, and the first epoch counts as an improvement (MBPO's 1e10 start).
+        """
         cfg = self.cfg
         n = buffer.size
         perm = torch.randperm(n, generator=generator, device=self.device)
         n_hold = min(cfg.mbpo_holdout_max, int(cfg.mbpo_holdout_frac * n))
-        x = torch.cat([buffer.s[:n], buffer.a[:n]], -1)
-        y = torch.cat([buffer.s_next[:n] - buffer.s[:n], buffer.r[:n, None]], -1)
+        x, y = self.model_data(buffer.s[:n], buffer.a[:n], buffer.r[:n], buffer.s_next[:n])
         hold, train = perm[:n_hold], perm[n_hold:]
         self.ensemble.in_mean.copy_(x[train].mean(0))
         self.ensemble.in_std.copy_(x[train].std(0).clamp_min(1e-6))
-        best = self.holdout_mse(x[hold], y[hold])
-        stale, updates = 0, 0
         members = cfg.mbpo_ensemble
-        while stale < cfg.mbpo_patience and updates < cfg.mbpo_max_updates:
-            # each member sees its own shuffle of the training set
-            order = torch.stack([train[torch.randperm(len(train), generator=generator, device=self.device)]
-                                 for _ in range(members)])
+        rows = (train[torch.randint(0, len(train), (members, len(train)), generator=generator, device=self.device)]
+                if cfg.mbpo_bootstrap else train.expand(members, -1))
+        layers = list(self.ensemble.net.parameters())  # per-member weights and biases
+        snapshot = [p.detach().clone() for p in layers] if cfg.mbpo_best_snapshot else None
+        best = (torch.full((members,), 1e10, device=self.device) if snapshot is not None
+                else self.holdout_mse(x[hold], y[hold]))
+        cap = cfg.mbpo_max_updates or math.inf
+        stale, updates = 0, 0
+        while stale < cfg.mbpo_patience and updates < cap:
+            # each member sees its own shuffle of its rows
+            shuffle = torch.stack([torch.randperm(len(train), generator=generator, device=self.device)
+                                   for _ in range(members)])
+            order = rows.gather(1, shuffle)
             for i in range(0, len(train), cfg.batch_size):
                 idx = order[:, i: i + cfg.batch_size]
                 step(self.model_opt, self.ensemble.nll(x[idx], y[idx]))
                 updates += 1
-                if updates >= cfg.mbpo_max_updates:
+                if updates >= cap:
                     break
             mse = self.holdout_mse(x[hold], y[hold])
             improved = (best - mse) / best.clamp_min(1e-12) > 0.01
             best = torch.where(improved, mse, best)
+            if snapshot is not None:
+                with torch.no_grad():
+                    for saved, p in zip(snapshot, layers):
+                        saved[improved] = p[improved]
             stale = 0 if bool(improved.any()) else stale + 1
+        if snapshot is not None:
+            with torch.no_grad():
+                for saved, p in zip(snapshot, layers):
+                    p.copy_(saved)
         self.ensemble.elites.copy_(torch.argsort(self.holdout_mse(x[hold], y[hold]))[: cfg.mbpo_elites])
 
     @torch.no_grad()
@@ -127,14 +174,15 @@ class MBPO(SAC):
     @torch.no_grad()
     def predict(self, s: torch.Tensor, a: torch.Tensor, generator: torch.Generator) -> tuple:
         """One sampled step of a random elite per row: (s', r)."""
-        mean, logvar = self.ensemble(torch.cat([s, a], -1))
+        mean, logvar = self.ensemble(torch.cat([s[:, :self.model_dims], a], -1))
         elites = self.ensemble.elites
         pick = elites[torch.randint(0, len(elites), (len(s),), generator=generator, device=self.device)]
         rows = torch.arange(len(s), device=self.device)
         mean, std = mean[pick, rows], (0.5 * logvar[pick, rows]).exp()
         noise = torch.randn(mean.shape, generator=generator, device=self.device)
         out = mean + std * noise
-        return s + out[:, :-1], out[:, -1]
+        d = self.model_dims
+        return torch.cat([s[:, :d] + out[:, :-1], s[:, d:]], -1), out[:, -1]
 
     @torch.no_grad()
     def rollout(self, buffer: ReplayBuffer, t: int, generator: torch.Generator) -> None:
@@ -155,6 +203,7 @@ class MBPO(SAC):
     def prepare(self, t: int, buffer: ReplayBuffer, generator: torch.Generator) -> None:
         if (t - self.cfg.warmup_steps) % self.cfg.mbpo_train_every == 0:
             self.train_model(buffer, generator)
+            self.model_buffer.resize(self.model_buffer_capacity(t))
             self.rollout(buffer, t, generator)
 
     def sample_batch(self, buffer: ReplayBuffer, batch_size: int, generator: torch.Generator) -> Batch:
@@ -168,13 +217,14 @@ class MBPO(SAC):
 
     @torch.no_grad()
     def model_errors(self, s, a, r, s_next) -> tuple[float, float]:
-        """One-step MSE of the elites' mean prediction on transitions never trained on."""
+        """One-step MSE of the elites' mean prediction on transitions never trained on, over the
+        state dims the model predicts."""
         dev = self.device
         s, a, r, s_next = (torch.as_tensor(x, dtype=torch.float32, device=dev) for x in (s, a, r, s_next))
-        mean, _ = self.ensemble(torch.cat([s, a], -1))
+        x, y = self.model_data(s, a, r, s_next)
+        mean, _ = self.ensemble(x)
         mean = mean[self.ensemble.elites].mean(0)
-        return (float((losses.predicted_next_state(s, mean[:, :-1]) - s_next).pow(2).mean()),
-                float((mean[:, -1] - r).pow(2).mean()))
+        return float((mean[:, :-1] - y[:, :-1]).pow(2).mean()), float((mean[:, -1] - r).pow(2).mean())
 
     def modules(self) -> dict[str, object]:
         return {**super().modules(), "ensemble": self.ensemble, "model_opt": self.model_opt,

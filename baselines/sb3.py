@@ -16,7 +16,6 @@ import torch
 
 from mave import runlog
 from mave.config import Config
-from mave.errors import ConfigError
 from mave.envs import make_env
 from mave.evaluate import EpisodeRunner, evaluate
 
@@ -97,9 +96,6 @@ def build_model(cfg: Config, env):
         return SAC("MlpPolicy", env, ent_coef=f"auto_{cfg.alpha_init}" if tuned else cfg.alpha,
                    target_entropy="auto" if cfg.target_entropy == "auto" else float(cfg.target_entropy),
                    **common)
-    if cfg.tau_actor != cfg.tau_critic:
-        raise ConfigError(f"sb3-td3 has one tau for actor and critic targets; got tau_actor={cfg.tau_actor}, "
-                          f"tau_critic={cfg.tau_critic}")
     return TD3("MlpPolicy", env, policy_delay=cfg.policy_delay, target_policy_noise=cfg.target_noise,
                target_noise_clip=cfg.target_noise_clip, **common)
 

@@ -16,16 +16,41 @@ class Batch(NamedTuple):
 
 
 class ReplayBuffer:
+    FIELDS = ("s", "a", "r", "s_next", "not_done")
+
     def __init__(self, obs_dim: int, act_dim: int, capacity: int, device: str = "cpu"):
-        self.capacity = capacity
+        self.obs_dim, self.act_dim = obs_dim, act_dim
         self.device = torch.device(device)
-        self.s = torch.zeros(capacity, obs_dim, device=self.device)
-        self.a = torch.zeros(capacity, act_dim, device=self.device)
+        self.allocate(capacity)
+
+    def allocate(self, capacity: int) -> None:
+        """Empty storage for `capacity` transitions."""
+        self.capacity = capacity
+        self.s = torch.zeros(capacity, self.obs_dim, device=self.device)
+        self.a = torch.zeros(capacity, self.act_dim, device=self.device)
         self.r = torch.zeros(capacity, device=self.device)
-        self.s_next = torch.zeros(capacity, obs_dim, device=self.device)
+        self.s_next = torch.zeros(capacity, self.obs_dim, device=self.device)
         self.not_done = torch.zeros(capacity, device=self.device)
         self.ptr = 0
         self.size = 0
+
+    def chronological(self) -> torch.Tensor:
+        """Indices of the stored transitions, oldest first."""
+        start = self.ptr if self.size == self.capacity else 0
+        return (start + torch.arange(self.size, device=self.device)) % self.capacity
+
+    def resize(self, capacity: int) -> None:
+        """A new capacity that keeps the newest transitions (all of them when they fit), as MBPO
+        reallocates its model pool when the rollout length changes."""
+        if capacity == self.capacity:
+            return
+        kept = self.chronological()[-capacity:]
+        old = {name: getattr(self, name)[kept] for name in self.FIELDS}
+        self.allocate(capacity)
+        for name, values in old.items():
+            getattr(self, name)[: len(kept)] = values
+        self.size = len(kept)
+        self.ptr = self.size % capacity
 
     def add(self, s: np.ndarray, a: np.ndarray, r: float, s_next: np.ndarray, terminated: bool) -> None:
         i = self.ptr
@@ -57,12 +82,13 @@ class ReplayBuffer:
 
     def state_dict(self) -> dict:
         n = self.size
-        return {"ptr": self.ptr, "size": n, "s": self.s[:n].clone(), "a": self.a[:n].clone(),
-                "r": self.r[:n].clone(), "s_next": self.s_next[:n].clone(),
-                "not_done": self.not_done[:n].clone()}
+        return {"ptr": self.ptr, "size": n, "capacity": self.capacity,
+                **{name: getattr(self, name)[:n].clone() for name in self.FIELDS}}
 
     def load_state_dict(self, state: dict) -> None:
+        if state["capacity"] != self.capacity:  # MBPO's model buffer may have been resized
+            self.allocate(state["capacity"])
         n = state["size"]
-        for name in ("s", "a", "r", "s_next", "not_done"):
+        for name in self.FIELDS:
             getattr(self, name)[:n] = state[name].to(self.device)
         self.ptr, self.size = state["ptr"], n

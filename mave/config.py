@@ -19,6 +19,8 @@ CHOICES = {
     "critic_loss_form": ("paper", "blend"),
     "next_action_at": ("real", "predicted"),
     "alpha_tuning": ("fixed", "auto"),
+    "mbpo_activation": ("relu", "swish"),
+    "mbpo_model_buffer": ("longest", "current"),
 }
 
 
@@ -83,17 +85,27 @@ class Config:
     brac_old_tau: float = 0.005
     mbpo_ensemble: int = 7
     mbpo_elites: int = 5
+    # the ensemble's nets; mbpo-ref takes MBPO's (sweeps/algorithms.yaml, docs/REPRODUCTION.md 12)
+    mbpo_hidden: int = 0  # 0: Table 1's `hidden`
+    mbpo_layers: int = 2
+    mbpo_activation: str = "relu"
+    mbpo_weight_decay: str = ""  # one L2 weight per layer, comma-separated; empty: none
+    mbpo_model_obs_dims: int = 0  # the observation's first dims the model predicts; 0: all
+    mbpo_bootstrap: bool = False  # each member trains on its own resample of the data
+    mbpo_best_snapshot: bool = False  # each member ends at its best holdout epoch's weights
     mbpo_train_every: int = 250
     mbpo_rollouts_per_step: int = 400
     mbpo_epoch_length: int = 1000
     mbpo_retain_epochs: int = 1
-    mbpo_max_model_buffer: int = 2_000_000  # MBPO's own sizing needs ~22 GB on Humanoid
+    # longest: sized once for the schedule's longest rollout; current: MBPO's, by the current length
+    mbpo_model_buffer: str = "longest"
+    mbpo_max_model_buffer: int = 2_000_000  # 0: no cap; MBPO's own sizing needs ~22 GB on Humanoid
     mbpo_schedule: str = ""  # "min_epoch,max_epoch,min_len,max_len"; empty: MBPO's per-task one
     mbpo_real_ratio: float = 0.05
     mbpo_holdout_frac: float = 0.2
     mbpo_holdout_max: int = 5000
     mbpo_patience: int = 5
-    mbpo_max_updates: int = 5000
+    mbpo_max_updates: int = 5000  # gradient steps per model fit; 0: no cap
     # measurements (DESIGN 4)
     qbias_every: int = 1
     qbias_episodes: int = 2
@@ -160,13 +172,24 @@ def parse_set(items: list[str]) -> dict:
     return out
 
 
+def merge_env_overrides(earlier: dict, later: dict) -> dict:
+    """{env: keys} of both layers; where both name a task and a key, the later layer's value."""
+    out = {env: dict(keys or {}) for env, keys in earlier.items()}
+    for env, keys in later.items():
+        out[env] = {**out.get(env, {}), **(keys or {})}
+    return out
+
+
 def resolve(*layers: dict, last: dict | None = None) -> Config:
     """Apply override layers in order onto Table 1, then the chosen env's per-task overrides,
     then `last` (the user's --set), so an explicit setting is never undone by a profile's task entry."""
     merged: dict = {}
     for layer in layers:
         for key, value in layer.items():
-            merged[key] = coerce(key, value)
+            value = coerce(key, value)
+            if key == "env_overrides":  # per task, a later layer adds to an earlier one's entries
+                value = merge_env_overrides(merged.get(key, {}), value)
+            merged[key] = value
     cfg = Config(**merged)
     task = cfg.env_overrides.get(cfg.env, {})
     cfg = cfg.replace(**{k: coerce(k, v) for k, v in task.items()})
@@ -191,6 +214,17 @@ def check(cfg: Config) -> None:
             float(cfg.target_entropy)
         except ValueError:
             raise ConfigError(f"target_entropy takes 'auto' or a number, got {cfg.target_entropy!r}") from None
+    if cfg.agent == "sb3-td3" and cfg.tau_actor != cfg.tau_critic:
+        raise ConfigError(f"sb3-td3 has one tau for actor and critic targets; got tau_actor={cfg.tau_actor}, "
+                          f"tau_critic={cfg.tau_critic}")
+    if cfg.mbpo_weight_decay:
+        try:
+            decays = [float(x) for x in cfg.mbpo_weight_decay.split(",")]
+        except ValueError:
+            raise ConfigError(f"mbpo_weight_decay takes comma-separated numbers, got {cfg.mbpo_weight_decay!r}") from None
+        if len(decays) != cfg.mbpo_layers + 1:
+            raise ConfigError(f"mbpo_weight_decay needs one value per layer ({cfg.mbpo_layers + 1} for "
+                              f"mbpo_layers={cfg.mbpo_layers}), got {len(decays)}")
     if cfg.alpha_init <= 0:
         raise ConfigError(f"alpha_init must be positive, got {cfg.alpha_init}")
     if cfg.warmup_steps < 0 or cfg.t1 <= 0:

@@ -34,21 +34,22 @@ class BatchedLinear(nn.Module):
 
 
 class BatchedMLP(nn.Module):
-    """E two-hidden-layer ReLU MLPs evaluated together."""
+    """E MLPs evaluated together: `depth` hidden layers (two, ReLU, unless told otherwise)."""
 
-    def __init__(self, members: int, fan_in: int, fan_out: int, hidden: int):
+    ACTIVATIONS = {"relu": lambda x: F.relu(x, inplace=True), "swish": F.silu}
+
+    def __init__(self, members: int, fan_in: int, fan_out: int, hidden: int, depth: int = 2,
+                 activation: str = "relu"):
         super().__init__()
         self.members = members
-        self.layers = nn.ModuleList([
-            BatchedLinear(members, fan_in, hidden),
-            BatchedLinear(members, hidden, hidden),
-            BatchedLinear(members, hidden, fan_out),
-        ])
+        self.activation = activation
+        sizes = [fan_in] + [hidden] * depth + [fan_out]
+        self.layers = nn.ModuleList([BatchedLinear(members, i, o) for i, o in zip(sizes, sizes[1:])])
 
     def forward(self, x: torch.Tensor, frozen: bool = False, member: int | None = None) -> torch.Tensor:
+        act = self.ACTIVATIONS[self.activation]  # ReLU in place: baddbmm's backward needs its inputs only
         for layer in self.layers[:-1]:
-            # in place: baddbmm's backward needs its inputs, not its output
-            x = F.relu(layer(x, frozen, member), inplace=True)
+            x = act(layer(x, frozen, member))
         return self.layers[-1](x, frozen, member)
 
 
@@ -59,6 +60,8 @@ def numpy_member(mlp: BatchedMLP, member: int, live: bool = False):
     overhead would cost more than the arithmetic. The weights are a copy taken now, or, with
     `live` (CPU only), views of the parameters, which follow every in-place optimiser step.
     """
+    assert mlp.activation == "relu", "numpy_member computes ReLU nets only"
+
     def array(t: torch.Tensor) -> np.ndarray:
         return t.detach().numpy() if live else t.detach().cpu().numpy().copy()
     layers = [(array(layer.weight[member]), array(layer.bias[member, 0])) for layer in mlp.layers]

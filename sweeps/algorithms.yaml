@@ -54,6 +54,31 @@ td3-ref:             # sfujim/TD3 main.py and TD3.py
   agent: td3
   tau_actor: 0.005
   explore_noise: 0.1
+mbpo-ref:            # jannerm/mbpo: examples/config/<task>/0.py, mbpo/models/constructor.py, bnn.py
+  agent: mbpo
+  policy: squashed      # softlearning's tanh-Gaussian policy
+  alpha_tuning: auto
+  alpha_init: 1.0
+  explore_noise: 0.0
+  updates_per_step: 20  # n_train_repeat; HalfCheetah 40
+  lr_dynamics: 0.001
+  mbpo_hidden: 200      # Humanoid 400
+  mbpo_layers: 4
+  mbpo_activation: swish
+  mbpo_weight_decay: "0.000025,0.00005,0.000075,0.000075,0.0001"
+  mbpo_bootstrap: true
+  mbpo_best_snapshot: true
+  mbpo_patience: 6      # bnn.py breaks once more than 5 epochs passed without improvement
+  mbpo_max_updates: 0   # max_grad_updates=None
+  mbpo_model_buffer: current
+  mbpo_max_model_buffer: 0
+  env_overrides:
+    Hopper-v5: {target_entropy: "-1"}
+    HalfCheetah-v5: {target_entropy: "-3", updates_per_step: 40}
+    Walker2d-v5: {target_entropy: "-3"}
+    Ant-v5: {target_entropy: "-4", mbpo_model_obs_dims: 27}
+    Humanoid-v5: {target_entropy: "-2", mbpo_model_obs_dims: 45, mbpo_hidden: 400, mbpo_train_every: 1000,
+                  mbpo_retain_epochs: 5, mbpo_rollouts_per_step: 100, mbpo_schedule: "20,300,1,25"}
 # Stable-Baselines3's own implementations, with the settings of the -ref preset they check
 sb3-sac:
   agent: sb3-sac

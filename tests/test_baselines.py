@@ -1,4 +1,8 @@
 """Each baseline's distinctive part on tiny tensors."""
+import math
+
+import numpy as np
+import pytest
 import torch
 
 from baselines.brac import BRAC, gaussian_kl
@@ -98,3 +102,107 @@ def test_td3_delays_the_actor_and_the_targets():
     assert snapshots == [(True, True, True), (False, False, False)] * 2
     a, logp = td3.actor.sample(b.s)
     assert torch.equal(a, td3.actor.mode(b.s)) and torch.all(logp == 0) and a.abs().max() <= 1
+
+
+def test_brac_value_variant_penalises_actor_and_target():
+    """BRAC-v as published: the KL term is in the actor loss as well as in the critic target."""
+    torch.manual_seed(0)
+    brac = BRAC(Config(hidden=16, brac_variant="value", alpha_d=0.1), OBS, ACT)
+    sac = SAC(Config(hidden=16), OBS, ACT)
+    with torch.no_grad():
+        for p in brac.actor.parameters():
+            p.add_(0.1)
+    sac.actor.load_state_dict(brac.actor.state_dict())
+    sac.critic.load_state_dict(brac.critic.state_dict())
+    b = batch()
+    torch.manual_seed(5)
+    loss_brac = brac.policy_loss(b)
+    torch.manual_seed(5)
+    loss_sac = sac.policy_loss(b)
+    kl = brac.kl_to_old(b.s).mean()
+    assert kl.item() > 1e-3
+    assert torch.allclose(loss_brac - loss_sac, 0.1 * kl, atol=1e-6)
+
+
+def td3_ref(**changes):
+    return TD3(Config(hidden=16, tau_actor=0.005, policy_delay=1, **changes), OBS, ACT)
+
+
+def test_td3_ref_target_actor_lags_by_tau():
+    torch.manual_seed(0)
+    td3 = td3_ref()
+    assert td3.actor_target is not td3.actor
+    before = [p.clone() for p in td3.actor_target.parameters()]
+    assert all(torch.equal(x, y) for x, y in zip(before, td3.actor.parameters()))
+    td3.update(batch(), 0.0)
+    moved = False
+    for old, target, actor in zip(before, td3.actor_target.parameters(), td3.actor.parameters()):
+        assert torch.allclose(target - old, 0.005 * (actor - old), atol=1e-8)
+        moved |= not torch.equal(target, old)
+    assert moved and "actor_target" in td3.state_dict()
+
+
+def test_td3_ref_target_uses_the_lagged_actor():
+    torch.manual_seed(0)
+    td3 = td3_ref(target_noise=0.0)
+    with torch.no_grad():
+        for p in td3.actor.parameters():
+            p.add_(0.5)
+    b = batch()
+    _, y = td3.critic_terms(b, 0.0)
+    a_lagged = td3.actor_target.mode(b.s_next)
+    expected = b.r + 0.99 * b.not_done * td3.critic_target(b.s_next, a_lagged).min(0).values
+    assert torch.allclose(y, expected, atol=1e-6)
+    assert not torch.allclose(a_lagged, td3.actor.mode(b.s_next))
+
+
+def sac_ref(**changes):
+    cfg = Config(hidden=16, policy="squashed", alpha_tuning="auto", alpha_init=1.0, **changes)
+    return SAC(cfg, OBS, ACT)
+
+
+@pytest.mark.parametrize("target,direction", [("auto", -1), ("10", 1)])
+def test_sac_ref_alpha_moves_toward_the_target_entropy(target, direction):
+    """A fresh squashed policy's entropy is above -|A| (alpha falls) and below 10 (alpha rises)."""
+    torch.manual_seed(0)
+    sac = sac_ref(target_entropy=target)
+    b = batch(256)
+    entropy = -sac.actor.sample(b.s)[1].mean().item()
+    assert (entropy > sac.target_entropy) == (direction < 0)
+    alphas = [float(sac.alpha)]
+    for _ in range(20):
+        sac.update_temperature(b)
+        alphas.append(float(sac.alpha))
+    steps = np.diff(alphas)
+    assert np.all(np.sign(steps) == direction), alphas
+    assert abs(alphas[-1] - alphas[0]) > 20 * 3e-4 * 0.5  # Adam: about lr per step in log alpha
+
+
+def test_sac_ref_alpha_is_what_the_losses_use():
+    torch.manual_seed(0)
+    tuned = sac_ref()
+    with torch.no_grad():
+        tuned.temperature.log_alpha.fill_(math.log(0.37))
+    fixed = SAC(Config(hidden=16, policy="squashed", alpha=0.37), OBS, ACT)
+    fixed.actor.load_state_dict(tuned.actor.state_dict())
+    fixed.critic.load_state_dict(tuned.critic.state_dict())
+    fixed.critic_target.load_state_dict(tuned.critic_target.state_dict())
+    b = batch()
+    for fn in (lambda agent: agent.critic_terms(b, 0.0)[1], lambda agent: agent.policy_loss(b)):
+        torch.manual_seed(4)
+        x = fn(tuned)
+        torch.manual_seed(4)
+        y = fn(fixed)
+        assert torch.allclose(x, y, atol=1e-6)
+    assert tuned.entropy_weight() == pytest.approx(0.37)
+
+
+def test_sac_ref_update_steps_alpha_and_checkpoints_it():
+    torch.manual_seed(0)
+    sac = sac_ref()
+    out = sac.update(batch(), 0.0)
+    assert "alpha_loss" in out and float(sac.alpha) != 1.0
+    state = sac.state_dict()
+    other = sac_ref()
+    other.load_state_dict(state)
+    assert float(other.alpha) == float(sac.alpha)

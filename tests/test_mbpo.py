@@ -39,8 +39,9 @@ def filled_buffer(n=600):
 
 def make(**cfg):
     torch.manual_seed(0)
-    return MBPO(Config(hidden=32, env="Pendulum-v1", warmup_steps=0, mbpo_train_every=10,
-                       mbpo_rollouts_per_step=5, mbpo_max_updates=300, **cfg), OBS, ACT)
+    settings = dict(hidden=32, env="Pendulum-v1", warmup_steps=0, mbpo_train_every=10,
+                    mbpo_rollouts_per_step=5, mbpo_max_updates=300)
+    return MBPO(Config(**{**settings, **cfg}), OBS, ACT)
 
 
 def test_elites_are_the_members_best_on_the_holdout():
@@ -78,3 +79,140 @@ def test_batch_is_five_percent_real():
     batch = agent.sample_batch(real, 256, torch.Generator().manual_seed(0))
     from_model = (batch.s == 7.0).all(-1)
     assert len(batch.s) == 256 and int((~from_model).sum()) == round(0.05 * 256)
+
+
+# mbpo-ref: the authors' settings (DESIGN 6.18) ----------------------------------------------
+
+def test_mbpo_ref_models_the_authors_truncated_observation_and_the_policy_sees_all_of_it():
+    """Ant's first 27 dims are qpos[2:] and qvel, Humanoid's first 45 likewise: mbpo/env/ant.py,
+    humanoid.py. The ensemble takes those (and the action); the actor takes the whole observation."""
+    import numpy as np
+
+    from mave.envs import make_env
+    from sweeps.spec import build_config
+    for env_id, dims in (("Ant-v5", 27), ("Humanoid-v5", 45)):
+        env = make_env(env_id)
+        obs, _ = env.reset(seed=0)
+        obs, *_ = env.step(env.action_space.sample())
+        data = env.unwrapped.data
+        assert np.allclose(obs[:dims], np.concatenate([data.qpos.flat[2:], data.qvel.flat]))
+        cfg = build_config("mbpo-ref", env_id, 0, "smoke")
+        agent = MBPO(cfg, len(obs), env.action_space.shape[0])
+        assert agent.model_dims == dims
+        assert agent.ensemble.net.layers[0].weight.shape[1] == dims + env.action_space.shape[0]
+        assert agent.ensemble.out_dim == dims + 1
+        assert agent.actor.net.layers[0].weight.shape[1] == len(obs)
+        env.close()
+
+
+def test_truncated_model_predicts_its_dims_and_carries_the_rest():
+    torch.manual_seed(0)
+    agent = MBPO(Config(hidden=16, env="Pendulum-v1", mbpo_model_obs_dims=2), 5, ACT)
+    s, a = torch.randn(8, 5), torch.rand(8, ACT)
+    s_next, r = agent.predict(s, a, torch.Generator().manual_seed(0))
+    assert s_next.shape == (8, 5) and torch.equal(s_next[:, 2:], s[:, 2:])
+    assert not torch.equal(s_next[:, :2], s[:, :2])
+
+
+def test_model_buffer_follows_the_current_rollout_length_and_keeps_its_data():
+    agent = MBPO(Config(hidden=16, env="Hopper-v5", warmup_steps=0, mbpo_model_buffer="current",
+                        mbpo_max_model_buffer=0, mbpo_rollouts_per_step=2, mbpo_epoch_length=10), OBS, ACT)
+    # Hopper (20, 150, 1, 15): length 1 to epoch 20, 8 at epoch 85, 15 from epoch 150
+    assert agent.model_buffer.capacity == 2 * 10 * 1
+    assert agent.model_buffer_capacity(850) == 2 * 10 * 8
+    assert agent.model_buffer_capacity(5000) == 2 * 10 * 15
+    s = torch.arange(15.0)[:, None].expand(15, OBS)
+    agent.model_buffer.add_batch(s, torch.zeros(15, ACT), torch.zeros(15), s, torch.zeros(15, dtype=torch.bool))
+    agent.model_buffer.resize(agent.model_buffer_capacity(850))
+    assert agent.model_buffer.capacity == 160 and agent.model_buffer.size == 15
+    assert agent.model_buffer.s[:15, 0].tolist() == list(range(15))
+    longest = MBPO(Config(hidden=16, env="Hopper-v5", mbpo_rollouts_per_step=2, mbpo_epoch_length=10), OBS, ACT)
+    assert longest.model_buffer.capacity == 2 * 10 * 15
+
+
+def test_buffer_shrinks_to_its_newest_transitions():
+    buf = ReplayBuffer(1, 1, 4)
+    for i in range(6):  # holds 2, 3, 4, 5; its pointer at 2
+        buf.add([i], [0.0], 0.0, [i], False)
+    buf.resize(3)
+    assert buf.size == 3 and buf.s[:3, 0].tolist() == [3.0, 4.0, 5.0]
+    buf.add([6], [0.0], 0.0, [6], False)
+    assert sorted(buf.s[:, 0].tolist()) == [4.0, 5.0, 6.0]
+
+
+def test_best_snapshot_is_restored():
+    """After a fit, each member's holdout error is that of its best epoch (1% rule), not its last."""
+    agent = make(mbpo_best_snapshot=True, mbpo_patience=3, mbpo_max_updates=3000, lr_dynamics=3e-2)
+    buf = filled_buffer()
+    seen = []
+    original = agent.holdout_mse
+
+    def recording(x, y):
+        seen.append(original(x, y))
+        return seen[-1]
+    agent.holdout_mse = recording
+    agent.train_model(buf, torch.Generator().manual_seed(1))
+    *epochs, final = seen
+    best = torch.full_like(final, 1e10)
+    for mse in epochs:
+        best = torch.where((best - mse) / best > 0.01, mse, best)
+    assert torch.allclose(final, best, rtol=1e-5)
+    assert not torch.allclose(final, epochs[-1], rtol=1e-5)  # training went on past the best
+
+
+def test_bootstrap_gives_each_member_its_own_resample():
+    agent = make(mbpo_bootstrap=True, mbpo_max_updates=1)
+    buf = filled_buffer()
+    gathered = []
+    original = agent.ensemble.nll
+    agent.ensemble.nll = lambda x, y: gathered.append(x) or original(x, y)
+    agent.cfg = agent.cfg.replace(batch_size=480)  # one batch: a member's whole resample
+    agent.train_model(buf, torch.Generator().manual_seed(1))
+    x = gathered[0]
+    rows = [{tuple(v) for v in member.tolist()} for member in x]
+    assert all(len(r) < x.shape[1] for r in rows)  # drawn with replacement: repeats
+    assert rows[0] != rows[1]
+
+
+def test_weight_decay_is_per_layer_l2_on_the_weights():
+    agent = make(mbpo_layers=1, mbpo_weight_decay="0.5,2.0")
+    ens = agent.ensemble
+    w0, w1 = ens.net.layers[0].weight, ens.net.layers[1].weight
+    expected = 0.5 * 0.5 * w0.pow(2).sum() + 2.0 * 0.5 * w1.pow(2).sum()
+    assert torch.allclose(ens.decay_penalty(), expected)
+    x, y = torch.randn(7, 4, OBS + ACT), torch.randn(7, 4, OBS + 1)
+    plain = make(mbpo_layers=1)
+    plain.ensemble.load_state_dict(ens.state_dict())
+    assert torch.allclose(ens.nll(x, y) - plain.ensemble.nll(x, y), expected)
+
+
+def test_swish_ensemble():
+    from mave.nets import BatchedMLP
+    torch.manual_seed(0)
+    mlp = BatchedMLP(2, 3, 1, 4, depth=4, activation="swish")
+    assert len(mlp.layers) == 5
+    x = torch.randn(5, 3)
+    h = x.expand(2, 5, 3)
+    for layer in mlp.layers[:-1]:
+        h = layer(h)
+        h = h * torch.sigmoid(h)
+    assert torch.allclose(mlp(x), mlp.layers[-1](h), atol=1e-6)
+
+
+def test_g_updates_per_environment_step(tmp_path):
+    from mave.loop import Trainer
+    from sweeps.spec import build_config
+    cfg = build_config("mbpo-ref", "Hopper-v5", 0, "smoke", overrides={"updates_per_step": 3,
+                       "total_steps": 300, "mbpo_rollouts_per_step": 5})
+    trainer = Trainer(cfg, tmp_path, MBPO)
+    trainer.run()
+    assert trainer.agent.updates == (300 - cfg.warmup_steps) * 3
+
+
+def test_mbpo_weight_decay_needs_one_value_per_layer():
+    import pytest
+
+    from mave.config import resolve
+    from mave.errors import ConfigError
+    with pytest.raises(ConfigError, match="one value per layer"):
+        resolve({"mbpo_layers": 4, "mbpo_weight_decay": "0.1,0.2"})

@@ -104,7 +104,7 @@ def test_policy_std_is_filled_for_stochastic_agents_and_empty_for_td3(tmp_path):
 VOLATILE = {"wall_time_s", "sps"}
 
 
-@pytest.mark.parametrize("algo", ["mave", "mbpo"])
+@pytest.mark.parametrize("algo", ["mave", "mbpo", "sac-ref"])
 def test_killed_run_resumes_with_the_same_rows(tmp_path, monkeypatch, algo):
     sets = ["eval_interval=100", "checkpoint_every=200", "mbpo_rollouts_per_step=20", "mbpo_train_every=50"]
     whole = run_one(algo, "Hopper-v5", 0, "smoke", None, sets, tmp_path / "whole")
@@ -131,14 +131,14 @@ def test_diverging_run_stops_with_its_reason_and_no_garbage_row(tmp_path):
     assert "DivergedError" in (folder / "error.txt").read_text() and not (folder / "DONE").exists()
 
 
-@pytest.mark.parametrize("algo", ["td3", "brac", "mbpo", "sb3-sac", "sb3-td3"])
+@pytest.mark.parametrize("algo", ["td3", "brac", "mbpo", "sac-ref", "td3-ref", "sb3-sac", "sb3-td3"])
 def test_baselines_write_the_contract(tmp_path, algo):
     folder = run_one(algo, "Hopper-v5", 0, "smoke", None, ["mbpo_rollouts_per_step=20"], tmp_path)
     header, rows = read_rows(folder / "eval.csv")
     assert header == COLUMNS and len(rows) == 3
     model_cols = [r["model_state_mse"] != "" for r in rows]
     assert all(model_cols) if algo == "mbpo" else not any(model_cols)
-    assert all(r["policy_std"] == "" for r in rows) == (algo in ("td3", "sb3-td3"))
+    assert all(r["policy_std"] == "" for r in rows) == (algo in ("td3", "td3-ref", "sb3-td3"))
     assert all(r["k"] == "" for r in rows)  # k belongs to MAVE's target alone
     assert rows[-1]["actor_loss"] != "" and all(r["q_bias"] != "" for r in rows)
 
@@ -215,3 +215,52 @@ def test_a_checkpoint_holding_a_pickled_object_is_refused(tmp_path):
         read_checkpoint(path)
     torch.save({"t": torch.zeros(2), "rng": {"state": 2 ** 100}}, path)
     assert read_checkpoint(path)["rng"]["state"] == 2 ** 100
+
+
+def test_sb3_q_bias_is_seeded_like_ours_and_leaves_torchs_stream_alone(tmp_path):
+    import numpy as np
+
+    from baselines.sb3 import SB3View, build_model
+    from mave.envs import make_env
+    cfg = build_config("sb3-sac", "Hopper-v5", 0, "smoke")
+    env = make_env(cfg.env)
+    view = SB3View(build_model(cfg, env), soft=True)
+    obs = np.random.default_rng(0).standard_normal((8, env.observation_space.shape[0]))
+    torch.manual_seed(1)
+    state = torch.get_rng_state()
+    a1, logp1 = view.evaluation_sampler(np.random.default_rng(7))(obs)
+    assert torch.equal(torch.get_rng_state(), state)  # SB3's own training stream is untouched
+    torch.manual_seed(99)
+    a2, logp2 = view.evaluation_sampler(np.random.default_rng(7))(obs)
+    a3, _ = view.evaluation_sampler(np.random.default_rng(8))(obs)
+    assert np.array_equal(a1, a2) and np.array_equal(logp1, logp2) and not np.array_equal(a1, a3)
+    # the log-prob is SB3's own for the action drawn
+    _, log_std, _ = view.model.actor.get_action_dist_params(torch.as_tensor(obs, dtype=torch.float32))
+    mean = view.model.actor.get_action_dist_params(torch.as_tensor(obs, dtype=torch.float32))[0]
+    dist = view.model.actor.action_dist.proba_distribution(mean, log_std)
+    theirs = dist.log_prob(torch.as_tensor(a1)).detach().numpy()
+    assert np.allclose(logp1, theirs, atol=1e-3)
+
+
+def test_sb3_runs_with_one_seed_give_the_same_q_bias(tmp_path):
+    rows = []
+    for name in ("a", "b"):
+        folder = run_one("sb3-sac", "Hopper-v5", 0, "smoke", None, [], tmp_path / name)
+        rows.append([r["q_bias"] for r in read_rows(folder / "eval.csv")[1]])
+    assert rows[0] == rows[1] and all(q != "" for q in rows[0])
+
+
+def test_sb3_td3_refuses_two_taus(tmp_path):
+    from mave.errors import ConfigError
+    with pytest.raises(ConfigError, match="one tau"):
+        run_one("sb3-td3", "Hopper-v5", 0, "smoke", None, ["tau_actor=1.0"], tmp_path)
+    assert not any(tmp_path.iterdir())
+
+
+def test_mbpo_ref_on_ant_writes_the_contract(tmp_path):
+    folder = run_one("mbpo-ref", "Ant-v5", 0, "smoke", None, ["mbpo_rollouts_per_step=20", "updates_per_step=2"],
+                     tmp_path)
+    header, rows = read_rows(folder / "eval.csv")
+    assert header == COLUMNS and len(rows) == 3 and all(r["model_state_mse"] != "" for r in rows)
+    config = json.loads((folder / "config.json").read_text())["config"]
+    assert config["mbpo_model_obs_dims"] == 27 and config["target_entropy"] == "-4"

@@ -39,7 +39,7 @@ SWEEP_ARGS = --profile "$(PROFILE)" $(if $(SEEDS),--seeds "$(SEEDS)") $(if $(TAS
 # figures take PROFILE only when it was given; else the one profile the results hold
 PROFILE_GIVEN = $(if $(filter command line environment,$(origin PROFILE)),--profile "$(PROFILE)")
 
-.PHONY: install test test-fast run figures figure2 ablations validate bench fidelity status plan
+.PHONY: install test test-fast run figures figure2 ablations figure2-ref validate bench fidelity status plan
 
 install: $(VENV)/.installed
 
@@ -61,7 +61,8 @@ test: install
 test-fast: install
 	$(PY) -m pytest -n 2 -q -m "not slow"
 
-figure2 ablations: install
+# figure2-ref: MAVE against the baselines as their authors published them (sweeps/grids/figure2-ref.yaml)
+figure2 ablations figure2-ref: install
 	@$(VENV)/bin/mave $@ $(SWEEP_ARGS)
 
 # our sac and td3 against Stable-Baselines3's (about an hour on 2 cores), into docs/VALIDATION.md

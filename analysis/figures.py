@@ -15,16 +15,19 @@ TASKS = ["Ant-v5", "HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Humanoid-v5"]
 # both readings of k (DESIGN 6.1): k = t/T1 (mave-lin*) solid, the literal 1 - eta^t (mave*) dashed
 FIGURE2 = ["mave-lin", "mave", "mave-lin-offline", "mave-offline", "sac", "td3", "brac", "mbpo"]
 FIGURE4 = ["mave-lin", "mave-lin-r", "mave-lin-p", "mave-lin-q", "mave", "mave-r", "mave-p", "mave-q"]
+FIGURE2_REF = ["mave-lin", "mave", "sac-ref", "td3-ref", "brac", "mbpo-ref"]
 MECHANISM = ["mave-lin", "mave", "sac"]
 READINGS = "solid: k = t/T1 (mave-lin); dashed: k = 1 - eta^t, the literal Table 1 reading (mave)"
 # one colour per algorithm in every figure; the two readings of one MAVE variant share it
 COLORS = {"mave": "#d62728", "mave-offline": "#ff7f0e", "sac": "#1f77b4", "td3": "#2ca02c",
           "brac": "#9467bd", "mbpo": "#8c564b", "mave-r": "#17becf", "mave-p": "#bcbd22",
-          "mave-q": "#e377c2", "sb3-sac": "#7f7f7f", "sb3-td3": "#aec7e8"}
+          "mave-q": "#e377c2", "sb3-sac": "#7f7f7f", "sb3-td3": "#aec7e8", "sac-ref": "#0b3d91",
+          "td3-ref": "#145a14", "mbpo-ref": "#4a2b1f"}
 COLORS.update({f"mave-lin{name[4:]}": COLORS[name] for name in list(COLORS) if name.startswith("mave")})
 LABELS = {"mave": "MAVE", "mave-offline": "MAVE-P (off-line after T1)", "sac": "SAC", "td3": "TD3",
           "brac": "BRAC", "mbpo": "MBPO", "mave-r": "MAVE-R", "mave-p": "MAVE-P", "mave-q": "MAVE-Q",
-          "sb3-sac": "SB3 SAC", "sb3-td3": "SB3 TD3"}
+          "sb3-sac": "SB3 SAC", "sb3-td3": "SB3 TD3", "sac-ref": "SAC (authors' settings)",
+          "td3-ref": "TD3 (authors' settings)", "mbpo-ref": "MBPO (authors' settings)"}
 for _name in [n for n in LABELS if n.startswith("mave")]:
     LABELS[f"mave-lin{_name[4:]}"] = LABELS[_name] + ", k=t/T1"
     LABELS[_name] += ", k=1-eta^t"
@@ -133,6 +136,11 @@ def return_figure(df: pd.DataFrame, algos: list[str], title: str, out: Path, nam
 def figure2(df: pd.DataFrame, out: Path, profile: str = "") -> list[Path]:
     return return_figure(df, FIGURE2, f"Figure 2: MAVE against the baselines ({profile or 'all'} profile)\n"
                          + READINGS, out, "figure2")
+
+
+def figure2_ref(df: pd.DataFrame, out: Path, profile: str = "") -> list[Path]:
+    return return_figure(df, FIGURE2_REF, f"MAVE against the baselines as published ({profile or 'all'} profile)\n"
+                         + READINGS, out, "figure2-ref")
 
 
 def figure4(df: pd.DataFrame, out: Path, profile: str = "") -> list[Path]:

@@ -76,6 +76,8 @@ def render_all(results: Path, out: Path, profile: str | None = None) -> tuple[pd
     profile = choose_profile(results, profile)
     df = load_runs(results, profile, strict=True)
     written = figures.figure2(df, out, profile or "")
+    if df["algo"].isin([a for a in figures.FIGURE2_REF if a.endswith("-ref")]).any():
+        written += figures.figure2_ref(df, out, profile or "")
     written += figures.figure4(df, out, profile or "")
     written += figures.mechanism(df, out, profile or "")
     written += write_stats(df, out, profile or "")

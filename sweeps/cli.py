@@ -160,6 +160,7 @@ def main(argv: list[str] | None = None) -> None:
     p_run.add_argument("--results", default="results")
     add_sweep_args(sub.add_parser("figure2", help="Figure 2's grid: train what is missing, then draw"))
     add_sweep_args(sub.add_parser("ablations", help="Figure 4's grid: train what is missing, then draw"))
+    add_sweep_args(sub.add_parser("figure2-ref", help="MAVE against the baselines as published: train, then draw"))
     p_grid = sub.add_parser("sweep", help="any grid of sweeps/grids/")
     p_grid.add_argument("grid")
     add_sweep_args(p_grid)
@@ -182,7 +183,7 @@ def main(argv: list[str] | None = None) -> None:
     p_fig.add_argument("--profile", default=None)
     args = parser.parse_args(argv)
 
-    if args.verb in ("figure2", "ablations", "sweep"):
+    if args.verb in ("figure2", "ablations", "figure2-ref", "sweep"):
         sweep(args.grid if args.verb == "sweep" else args.verb, args)
     if args.verb == "readings":
         readings(args.name, args)

@@ -42,6 +42,35 @@ def test_grid_expansion(tmp_path):
     assert [j.algo for j in p.jobs] == ["sac", "mave"]
 
 
+def test_jobs_run_seed_first_so_a_stopped_sweep_holds_every_algorithm(tmp_path):
+    p = plan("figure2-ref", "smoke", "0-1", "Hopper-v5,Ant-v5", None, [], tmp_path)
+    assert sorted({j.algo for j in p.jobs}) == sorted(["mave-lin", "mave", "sac-ref", "td3-ref", "brac", "mbpo-ref"])
+    first = p.jobs[: len(p.jobs) // 2]
+    assert {j.seed for j in first} == {0} and len({(j.algo, j.env) for j in first}) == 12
+
+
+def test_reference_presets_change_only_their_authors_settings():
+    from sweeps.spec import build_config
+
+    def diff(a, b, env="Hopper-v5"):
+        x, y = build_config(a, env, 0, "smoke").to_dict(), build_config(b, env, 0, "smoke").to_dict()
+        return {k: x[k] for k in x if x[k] != y[k]}
+    assert diff("td3-ref", "td3") == {"algo": "td3-ref", "tau_actor": 0.005, "explore_noise": 0.1}
+    assert diff("sac-ref", "sac") == {"algo": "sac-ref", "policy": "squashed", "alpha_tuning": "auto",
+                                      "explore_noise": 0.0}
+    # each SB3 reference carries the settings of the -ref preset it checks
+    assert set(diff("sb3-sac", "sac-ref")) == {"algo", "agent"}
+    assert set(diff("sb3-td3", "td3-ref")) == {"algo", "agent"}
+    # a preset's per-task entries and a profile's merge: Hopper keeps the profile's T1
+    hopper = build_config("mbpo-ref", "Hopper-v5", 0, "smoke")
+    assert hopper.t1 == 100 and hopper.target_entropy == "-1" and hopper.updates_per_step == 20
+    cheetah = build_config("mbpo-ref", "HalfCheetah-v5", 0, "smoke")
+    assert cheetah.updates_per_step == 40 and cheetah.target_entropy == "-3" and cheetah.t1 == 200
+    humanoid = build_config("mbpo-ref", "Humanoid-v5", 0, "paper")
+    assert (humanoid.mbpo_hidden, humanoid.mbpo_train_every, humanoid.mbpo_retain_epochs,
+            humanoid.mbpo_schedule, humanoid.mbpo_model_obs_dims) == (400, 1000, 5, "20,300,1,25", 45)
+
+
 def test_mave_lin_presets_differ_from_mave_only_in_k_and_the_literal_ablations_survive():
     from sweeps.spec import build_config
 

@@ -19,7 +19,7 @@ from mave.envs import check_env_id
 from mave.errors import EnvError
 
 from .evaluation import measure_eval
-from .report import PAIRS, render, write
+from .report import PAIRS, SETS, render, write
 from .throughput import measure
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -57,7 +57,8 @@ def main(argv: list[str] | None = None) -> None:
                 runs = {ours: [], reference: []}
                 for r in range(args.repeats):  # alternate who goes first, so drift hits both alike
                     for algo in (ours, reference) if r % 2 == 0 else (reference, ours):
-                        runs[algo].append(pool.submit(measure, algo, env, args.warmup, args.steps).result()["sps"])
+                        runs[algo].append(pool.submit(measure, algo, env, args.warmup, args.steps,
+                                                       SETS.get(algo)).result()["sps"])
                 pairs.append(tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a]}
                                    for a in (ours, reference)))
                 print(f"  {runs[ours]} vs {runs[reference]} steps/s", flush=True)

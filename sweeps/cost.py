@@ -18,7 +18,8 @@ BENCH = Path(os.environ.get("MAVE_BENCH_RECORD", Path(__file__).resolve().parent
 COST_KEYS = ("hidden", "batch_size", "updates_per_step", "device", "compile")
 AGENT_COST_KEYS = {"mave": ("transition_sample",),
                    "mbpo": ("mbpo_ensemble", "mbpo_train_every", "mbpo_rollouts_per_step", "mbpo_max_updates",
-                            "mbpo_epoch_length", "mbpo_retain_epochs")}
+                            "mbpo_epoch_length", "mbpo_retain_epochs", "mbpo_hidden", "mbpo_layers",
+                            "mbpo_model_obs_dims", "mbpo_patience")}
 
 
 def recorded_rates(path: Path | None = None) -> dict[tuple[str, str], float]:
@@ -31,16 +32,22 @@ def recorded_rates(path: Path | None = None) -> dict[tuple[str, str], float]:
 
 
 def rate_for(cfg: Config, rates: dict) -> tuple[float | None, str]:
-    """The recorded steps/s that applies to `cfg`, or None with the reason."""
-    defaults = Config()
+    """The recorded steps/s that applies to `cfg`, or None with the reason: the bench record of
+    its algorithm at the paper profile (mbpo-ref's own), else of its agent at Table 1's settings."""
+    from .spec import build_config
+
     keys = COST_KEYS + AGENT_COST_KEYS.get(cfg.agent, ())
-    differ = [k for k in keys if getattr(cfg, k) != getattr(defaults, k)]
-    if differ:
-        return None, f"bench ran Table 1's settings, this run changes {', '.join(differ)}"
-    sps = rates.get((cfg.agent, cfg.env))
-    if sps is None:
-        return None, f"no bench record for {cfg.agent} on {cfg.env}"
-    return sps, ""
+    for name, benched in ((cfg.algo, lambda: build_config(cfg.algo, cfg.env, 0, "paper")),
+                          (cfg.agent, Config)):
+        sps = rates.get((name, cfg.env))
+        if sps is None:
+            continue
+        reference = benched()
+        differ = [k for k in keys if getattr(cfg, k) != getattr(reference, k)]
+        if differ:
+            return None, f"bench ran {name}'s paper settings, this run changes {', '.join(differ)}"
+        return sps, ""
+    return None, f"no bench record for {cfg.algo} or {cfg.agent} on {cfg.env}"
 
 
 def core_seconds(cfg: Config, sps: float) -> float:

@@ -85,12 +85,20 @@ def test_plan_is_steps_over_the_recorded_rate_and_refuses_without_a_record(tmp_p
     cfg = p.configs[p.jobs[0]]
     per_run = (cfg.total_steps - cfg.warmup_steps) / 50.0 / 3600
     assert rows["sac"]["core_hours"] == pytest.approx(2 * per_run)  # the two Hopper seeds
-    assert len(rows["sac"]["unknown"]) == 2 and "no bench record for sac on Walker2d-v5" in rows["sac"]["unknown"]
+    assert len(rows["sac"]["unknown"]) == 2 and "no bench record for sac or sac on Walker2d-v5" in rows["sac"]["unknown"]
     assert rows["brac"]["core_hours"] == 0 and len(rows["brac"]["unknown"]) == 4
     text = cost.plan_text(list(p.configs.values()), 4, rates)
     assert f"{2 * per_run:.1f}" in text and "6 runs have none" in text
     demo = plan("figure2", "demo", "0", "Hopper-v5", "sac", [], tmp_path)
     assert "changes hidden" in cost.rate_for(demo.configs[demo.jobs[0]], rates)[1]  # not Table 1's nets
+    # mbpo-ref's own record applies to mbpo-ref; mbpo's record (Table 1's settings) does not
+    record.write_text(json.dumps({"pairs": [[{"algo": "mbpo-ref", "env": "Hopper-v5", "sps": 5.0},
+                                             {"algo": "mbpo", "env": "Walker2d-v5", "sps": 30.0}]]}))
+    rates = cost.recorded_rates(record)
+    ref = plan("figure2-ref", "paper", "0", "Hopper-v5,Walker2d-v5", "mbpo-ref", [], tmp_path)
+    hopper, walker = (ref.configs[j] for j in ref.jobs)
+    assert cost.rate_for(hopper, rates) == (5.0, "")
+    assert cost.rate_for(walker, rates)[0] is None and "updates_per_step" in cost.rate_for(walker, rates)[1]
     res = subprocess.run([sys.executable, "-m", "sweeps.cli", "plan", "--profile", "paper", "--results",
                           str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=60,
                          env={**__import__("os").environ, "MAVE_BENCH_RECORD": str(tmp_path / "none.json")})

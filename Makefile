@@ -65,11 +65,13 @@ test-fast: install
 figure2 ablations figure2-ref: install
 	@$(VENV)/bin/mave $@ $(SWEEP_ARGS)
 
-# our sac and td3 against Stable-Baselines3's (about an hour on 2 cores), into docs/VALIDATION.md
+# pairs of implementations at 30k steps, with verdicts (about 2.5 hours on 2 cores, resumable),
+# into docs/VALIDATION.md; the runs' CSVs are copied to docs/validation/ to be committed
 validate: install
 	-@$(VENV)/bin/mave sweep validate --profile validate --jobs "$(JOBS)" --results "$(RESULTS)" \
-		--figures "$(FIGURES)/validate"
-	@$(PY) -m analysis.validation --results "$(RESULTS)" --out docs/VALIDATION.md
+		--figures "$(FIGURES)"
+	@$(PY) -m analysis.validation --results "$(RESULTS)" --out docs/VALIDATION.md \
+		--figures "$(FIGURES)/validate" --record docs/validation
 
 # docs/REPRODUCTION.md's fidelity measurements (about 3 hours on 2 cores), then their report
 fidelity: install

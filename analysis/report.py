@@ -80,6 +80,9 @@ def render_all(results: Path, out: Path, profile: str | None = None) -> tuple[pd
         written += figures.figure2_ref(df, out, profile or "")
     written += figures.figure4(df, out, profile or "")
     written += figures.mechanism(df, out, profile or "")
+    if profile == "validate":  # make validate's pairs, one figure per task
+        from . import validation
+        written += validation.figures(df[df["status"] == "complete"], out / "validate")
     written += write_stats(df, out, profile or "")
     return df, written
 

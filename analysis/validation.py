@@ -1,69 +1,186 @@
-"""docs/VALIDATION.md: our implementations against Stable-Baselines3's, from the validate runs."""
+"""docs/VALIDATION.md: pairs of implementations at a budget where agents learn, each with a verdict.
+
+The pairs and each task's learning threshold are data, in sweeps/grids/validate.yaml. For each
+task and pair, over complete runs only: the final return (mean of a run's last 10% of
+evaluations), the area under its learning curve (mean return over training, trapezoids), the
+difference of each between the two arms with a 95% percentile bootstrap interval (runs
+resampled within each arm), and a verdict:
+- "did not learn": every run of both arms ends below the task's threshold;
+- "<arm> did not learn": every run of that arm does, and not of the other;
+- else by the final-return interval: "ours worse" (below 0), "ours better" (above 0), or
+  "indistinguishable".
+"""
 from __future__ import annotations
 
 import argparse
 import platform
+import shutil
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import yaml
 
 from . import stats
 from .load import load_runs
 from .report import markdown
 
-PAIRS = [("sac", "sb3-sac"), ("td3", "sb3-td3")]
+GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "validate.yaml"
+REPS = 50_000
 
 
-def difference_ci(x: np.ndarray, y: np.ndarray, reps: int = stats.BOOTSTRAP_REPS, seed: int = 0):
-    """95% percentile bootstrap interval of mean(x) - mean(y), runs resampled within each side."""
+def read_grid(path: Path = GRID) -> tuple[list[tuple[str, str]], dict[str, float]]:
+    """(ours, reference) pairs and {task: learning threshold} of the validation grid."""
+    grid = yaml.safe_load(Path(path).read_text())
+    return [tuple(p) for p in grid["pairs"]], {k: float(v) for k, v in grid["learning_threshold"].items()}
+
+
+def difference_ci(x: np.ndarray, y: np.ndarray, reps: int = REPS, seed: int = 0) -> tuple[float, float]:
+    """95% percentile bootstrap interval of mean(x) - mean(y), each side resampled on its own."""
     rng = np.random.default_rng(seed)
-    diffs = [x[rng.integers(0, len(x), len(x))].mean() - y[rng.integers(0, len(y), len(y))].mean()
-             for _ in range(reps)]
-    return tuple(float(v) for v in np.percentile(diffs, [2.5, 97.5]))
+    bx = x[rng.integers(0, len(x), (reps, len(x)))].mean(1)
+    by = y[rng.integers(0, len(y), (reps, len(y)))].mean(1)
+    lo, hi = np.percentile(bx - by, [2.5, 97.5])
+    return float(lo), float(hi)
 
 
-def comparison(finals: pd.DataFrame) -> pd.DataFrame:
+def curve_area(df: pd.DataFrame) -> pd.DataFrame:
+    """Per run: the mean return over training, the area under its curve divided by its length."""
+    rows = []
+    for (algo, env, seed), run in df.groupby(["algo", "env", "seed"], sort=True):
+        run = run.sort_values("step")
+        steps, returns = run["step"].to_numpy(float), run["return_mean"].to_numpy(float)
+        span = steps[-1] - steps[0]
+        area = np.trapezoid(returns, steps) / span if span > 0 else float(returns[0])
+        rows.append({"algo": algo, "env": env, "seed": seed, "auc": float(area)})
+    return pd.DataFrame(rows, columns=["algo", "env", "seed", "auc"])
+
+
+def verdict(x: np.ndarray, y: np.ndarray, threshold: float, ours: str, theirs: str,
+            lo: float, hi: float) -> str:
+    """The pair's verdict; learning is judged before any difference."""
+    ours_learned, theirs_learned = bool((x >= threshold).any()), bool((y >= threshold).any())
+    if not ours_learned and not theirs_learned:
+        return "did not learn"
+    if not ours_learned:
+        return f"{ours} did not learn"
+    if not theirs_learned:
+        return f"{theirs} did not learn"
+    if hi < 0:
+        return "ours worse"
+    if lo > 0:
+        return "ours better"
+    return "indistinguishable"
+
+
+def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dict) -> pd.DataFrame:
     rows = []
     for env in sorted(finals["env"].unique()):
-        here = finals[finals["env"] == env]
-        for ours, theirs in PAIRS:
-            x = here[here["algo"] == ours]["final_return"].to_numpy()
-            y = here[here["algo"] == theirs]["final_return"].to_numpy()
-            if len(x) == 0 or len(y) == 0:
+        threshold = thresholds.get(env)
+        for ours, theirs in pairs:
+            pick = lambda t, a, col: t[(t["env"] == env) & (t["algo"] == a)][col].to_numpy(float)  # noqa: E731
+            x, y = pick(finals, ours, "final_return"), pick(finals, theirs, "final_return")
+            if len(x) == 0 or len(y) == 0 or threshold is None:
                 continue
             lo, hi = difference_ci(x, y)
-            verdict = "ours lower" if hi < 0 else ("ours higher" if lo > 0 else "no difference beyond noise")
-            rows.append({"env": env, "ours": ours, "sb3": theirs, "runs": f"{len(x)} / {len(y)}",
-                         "ours_mean": x.mean(), "sb3_mean": y.mean(), "diff_ci_low": lo,
-                         "diff_ci_high": hi, "verdict": verdict})
+            ax, ay = pick(areas, ours, "auc"), pick(areas, theirs, "auc")
+            auc_lo, auc_hi = difference_ci(ax, ay)
+            rows.append({"env": env, "ours": ours, "reference": theirs, "runs": f"{len(x)} / {len(y)}",
+                         "learned": f"{int((x >= threshold).sum())} / {int((y >= threshold).sum())}",
+                         "threshold": threshold, "ours_final": x.mean(), "ref_final": y.mean(),
+                         "final_diff": x.mean() - y.mean(), "final_ci": f"[{lo:.0f}, {hi:.0f}]",
+                         "ours_auc": ax.mean(), "ref_auc": ay.mean(),
+                         "auc_diff": ax.mean() - ay.mean(), "auc_ci": f"[{auc_lo:.0f}, {auc_hi:.0f}]",
+                         "verdict": verdict(x, y, threshold, ours, theirs, lo, hi)})
     return pd.DataFrame(rows)
 
 
-def speed(df: pd.DataFrame) -> pd.DataFrame:
-    """Median training steps per second after warm-up, per algorithm and task."""
-    trained = df[df["critic_loss"].notna()]
-    return trained.groupby(["env", "algo"])["sps"].median().rename("median_sps").reset_index()
+def complete(df: pd.DataFrame) -> pd.DataFrame:
+    return df[df["status"] == "complete"]
 
 
-def write(results: Path, out: Path, command: str) -> str:
+def figures(df: pd.DataFrame, out: Path, pairs=None, thresholds=None) -> list[Path]:
+    """One learning-curve figure per task: a panel per pair, mean +/- one sd over seeds, and the
+    task's learning threshold as a dotted line."""
+    from . import figures as fig_lib
+    plt = fig_lib.plt
+    if pairs is None:
+        pairs, thresholds = read_grid()
+    written = []
+    for env in sorted(df["env"].unique()):
+        fig, axes = plt.subplots(1, len(pairs), figsize=(4 * len(pairs), 3.4), squeeze=False)
+        for ax, (ours, theirs) in zip(axes[0], pairs):
+            fig_lib.draw_panel(ax, df, env, [ours, theirs])
+            if env in thresholds:
+                ax.axhline(thresholds[env], color="gray", ls=":", lw=1)
+            ax.set_title(f"{ours} against {theirs}", fontsize=9)
+        axes[0][0].set_ylabel("average return")
+        fig.suptitle(f"Validation, {env}: complete runs, mean +/- one sd over seeds; "
+                     "dotted: the learning threshold")
+        fig.tight_layout()
+        written += fig_lib.save(fig, Path(out), f"validate-{env}")
+    return written
+
+
+def copy_record(results: Path, dest: Path, profile: str = "validate") -> int:
+    """eval.csv, config.json and DONE of every run of the profile into dest (docs/validation)."""
+    n = 0
+    for csv in sorted((Path(results) / profile).glob("*/*/seed_*/eval.csv")):
+        target = Path(dest) / csv.parent.relative_to(results)
+        target.mkdir(parents=True, exist_ok=True)
+        for name in ("eval.csv", "config.json", "DONE"):
+            if (csv.parent / name).exists():
+                shutil.copy2(csv.parent / name, target / name)
+        n += 1
+    return n
+
+
+def versions(results: Path) -> str:
+    """Package versions and git commit of the runs, from their config.json (one line per set)."""
+    import json
+    seen = set()
+    for cfg in Path(results).rglob("config.json"):
+        try:
+            data = json.loads(cfg.read_text())
+        except ValueError:
+            continue
+        seen.add(", ".join(f"{k} {v}" for k, v in sorted(data.get("versions", {}).items())))
+    return "; ".join(sorted(seen)) or "unknown"
+
+
+def write(results: Path, out: Path, command: str, figures_dir: Path | None = None) -> str:
+    pairs, thresholds = read_grid()
     df = load_runs(results, "validate")
-    finals = stats.final_returns(df)
+    done = complete(df)
+    finals = stats.final_returns(done)
+    table = comparison(finals, curve_area(done), pairs, thresholds)
+    counts = df.groupby(["algo", "env"])["seed"].nunique().rename("runs").reset_index()
+    states = df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
+    if figures_dir is not None and not done.empty:
+        figures(done, figures_dir, pairs, thresholds)
+    shown = ["env", "ours", "reference", "runs", "learned", "ours_final", "ref_final", "final_diff",
+             "final_ci", "ours_auc", "ref_auc", "auc_diff", "auc_ci", "verdict"]
     text = "\n".join([
-        "# Validation against Stable-Baselines3", "",
-        f"Made by `{command}` on a {platform.machine()} machine with 2 cores, one torch thread a run.",
-        "Our `sac` (squashed policy, as SB3's) and `td3` against SB3's own SAC and TD3 with the same",
-        "hyperparameters (Table 1: alpha 0.1 fixed, noise 0.2, batch 256, 256x256, lr 3e-4, tau",
-        "0.005, the same warm-up) and the same evaluation code. Final return: the mean of a run's last",
-        "10% of evaluations. The interval is a 95% bootstrap interval of the difference of means.", "",
-        markdown(comparison(finals)), "",
-        "With 3 seeds at 10k steps the intervals are wide: this check rules out gross errors "
-        "(a wrong sign, a broken target), not differences of a few percent.", "",
-        "## Per algorithm", "", markdown(stats.summary_table(finals)), "",
-        "## Training speed (median steps/s over the evaluation intervals)", "",
-        "The sweep runs two jobs at a time, so each number depends on what ran beside it and on "
-        "anything else on the machine; `make bench` is the place for a fair comparison.", "",
-        markdown(speed(df)), ""])
+        "# Validation: our implementations against outside references", "",
+        f"Made by `{command}` on a {platform.machine()} machine with 2 cores, two runs at a time, one "
+        "torch thread a run (sweeps/grids/validate.yaml, sweeps/profiles/validate.yaml).",
+        f"Versions (from the runs' config.json): {versions(results)}.", "",
+        "Each pair is run at 30k steps on Hopper-v5 and HalfCheetah-v5. `sac-ref` and `sb3-sac` are one "
+        "algorithm (squashed policy, alpha tuned toward -|A|, no added noise), as are `td3-ref` and "
+        "`sb3-td3` (target actor at tau 0.005, noise 0.1); `sac` against `sac-ref` measures what the "
+        "paper's settings change, and `mave-lin` against `sac` what MAVE adds.", "",
+        "Final: the mean return of a run's last 10% of evaluations. AUC: its mean return over "
+        "training (area under the curve over its length). Intervals: 95% percentile bootstrap of the "
+        f"difference of means, {REPS:,} resamples of the runs within each arm; with 3 runs an arm "
+        "has only 10 distinct resamples, so an interval is coarse. `learned`: runs at or above the "
+        "task's learning threshold (Hopper-v5 "
+        f"{thresholds.get('Hopper-v5', float('nan')):.0f}, HalfCheetah-v5 "
+        f"{thresholds.get('HalfCheetah-v5', float('nan')):.0f}), fixed in the grid file before the runs. "
+        "Only complete runs count.", "",
+        markdown(table[shown], 1) if not table.empty else "(no pair has complete runs on both sides)", "",
+        f"Runs found: {', '.join(f'{n} {s}' for s, n in sorted(states.items())) or 'none'}.", "",
+        "## Per algorithm (complete runs)", "", markdown(stats.summary_table(finals), 1), "",
+        "## Runs per algorithm and task (all states)", "", markdown(counts), ""])
     out.write_text(text)
     return text
 
@@ -73,8 +190,15 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--results", default="results")
     p.add_argument("--out", default="docs/VALIDATION.md")
     p.add_argument("--command", default="make validate")
+    p.add_argument("--figures", default="paper_figures/validate")
+    p.add_argument("--record", default=None, help="copy the runs' eval.csv, config.json, DONE here")
     args = p.parse_args(argv)
-    print(write(Path(args.results), Path(args.out), args.command))
+    results = Path(args.results)
+    if not (results / "validate").is_dir():
+        raise SystemExit(f"error: no validate runs under {results}; run make validate first")
+    print(write(results, Path(args.out), args.command, Path(args.figures)))
+    if args.record:
+        print(f"copied {copy_record(results, Path(args.record))} runs into {args.record}")
 
 
 if __name__ == "__main__":

@@ -225,20 +225,56 @@ def test_notebook_runs(tmp_path, monkeypatch):
     assert (tmp_path / "figs" / "figure2.png").exists()
 
 
-def test_validation_table_names_a_difference_beyond_noise(tmp_path):
+def validation_runs(results, pair, finals_ours, finals_ref, env="Hopper-v5", done=True):
+    steps = [10000, 20000, 30000]
+    for arm, finals in zip(pair, (finals_ours, finals_ref)):
+        for seed, final in enumerate(finals):
+            write_run(results, arm, env, seed, steps, [final / 3, final / 2, final], profile="validate",
+                      done=done)
+
+
+def verdicts(results):
     from analysis.validation import write
-    steps = [1000, 2000]
-    for seed in range(3):
-        write_run(tmp_path, "sac", "Hopper-v5", seed, steps, [100.0, 1000.0 + seed], profile="validate",
-                  critic_loss=[1.0, 1.0])
-        write_run(tmp_path, "sb3-sac", "Hopper-v5", seed, steps, [100.0, 1000.5 + seed], profile="validate")
-        write_run(tmp_path, "td3", "Hopper-v5", seed, steps, [100.0, 200.0 + seed], profile="validate")
-        write_run(tmp_path, "sb3-td3", "Hopper-v5", seed, steps, [100.0, 900.0 + seed], profile="validate")
-    text = write(tmp_path, tmp_path / "VALIDATION.md", "make validate")
-    lines = {line.split("|")[2].strip(): line for line in text.splitlines() if line.startswith("| Hopper-v5 | ")
-             and "sb3" in line}
-    assert "no difference beyond noise" in lines["sac"]
-    assert "ours lower" in lines["td3"]
+    text = write(results, results / "VALIDATION.md", "make validate")
+    return {tuple(c.strip() for c in line.split("|")[1:4]): line.split("|")[-2].strip()
+            for line in text.splitlines() if line.startswith("| Hopper-v5 | ") and " / " in line}
+
+
+def test_validation_verdicts_can_say_same_worse_better_and_did_not_learn(tmp_path):
+    same = [900.0, 1000.0, 1100.0, 950.0, 1050.0]
+    validation_runs(tmp_path, ("sac-ref", "sb3-sac"), same, same)  # identical distributions
+    validation_runs(tmp_path, ("td3-ref", "sb3-td3"), [x - 400 for x in same], same)  # shifted down
+    validation_runs(tmp_path, ("sac", "sac-ref"), same, same)
+    validation_runs(tmp_path, ("mave-lin", "sac"), [150.0, 160.0, 170.0], [155.0, 165.0, 175.0],
+                    env="HalfCheetah-v5")  # both below HalfCheetah's threshold (500)
+    found = verdicts(tmp_path)
+    assert found[("Hopper-v5", "sac-ref", "sb3-sac")] == "indistinguishable"
+    assert found[("Hopper-v5", "td3-ref", "sb3-td3")] == "ours worse"
+    text = (tmp_path / "VALIDATION.md").read_text()
+    assert "| HalfCheetah-v5 | mave-lin | sac |" in text
+    cheetah = next(line for line in text.splitlines() if line.startswith("| HalfCheetah-v5 | mave-lin | sac |"))
+    assert cheetah.rstrip(" |").endswith("did not learn") and "indistinguishable" not in cheetah
+
+
+def test_validation_names_the_arm_that_did_not_learn_and_counts_complete_runs_only(tmp_path):
+    validation_runs(tmp_path, ("mave-lin", "sac"), [150.0, 160.0, 170.0], [600.0, 700.0, 800.0])
+    validation_runs(tmp_path, ("sac-ref", "sb3-sac"), [900.0, 1000.0, 1100.0], [500.0, 600.0, 700.0])
+    # unfinished runs far above: they must not move the verdict
+    for seed in range(3, 6):
+        write_run(tmp_path, "sb3-sac", "Hopper-v5", seed, [10000], [5000.0], profile="validate", done=False)
+    found = verdicts(tmp_path)
+    assert found[("Hopper-v5", "mave-lin", "sac")] == "mave-lin did not learn"
+    assert found[("Hopper-v5", "sac-ref", "sb3-sac")] == "ours better"
+    assert "3 running" in (tmp_path / "VALIDATION.md").read_text()
+
+
+def test_difference_interval_is_vectorised_and_covers_the_truth():
+    from analysis.validation import difference_ci
+    rng = np.random.default_rng(0)
+    x, y = rng.normal(10, 1, 50), rng.normal(8, 1, 50)
+    lo, hi = difference_ci(x, y)
+    assert lo < 2 < hi and hi - lo < 1.5
+    assert difference_ci(x, x) [0] < 0 < difference_ci(x, x)[1]
 
 
 def test_seed_band_range():
@@ -268,3 +304,19 @@ def test_fidelity_report_counts_complete_runs_and_names_a_clear_gap(tmp_path):
     assert "interval covers 0" in squashed[0]
     assert "blend/mave-lin/Hopper-v5/seed_0 (last step 5000)" in text  # unfinished: named, not counted
     assert "0.700 [0.700, 0.700]" in text and (tmp_path / "figs" / "fidelity.png").exists()
+
+
+def test_figures_from_a_validation_record_draw_each_task_without_torch(tmp_path):
+    same = [900.0, 1000.0, 1100.0]
+    validation_runs(tmp_path / "record", ("sac-ref", "sb3-sac"), same, same)
+    validation_runs(tmp_path / "record", ("mave-lin", "sac"), same, same, env="HalfCheetah-v5")
+    code = ("import sys, runpy; sys.argv = ['analysis', '--results', sys.argv[1], '--figures', sys.argv[2]]; "
+            "import analysis.__main__ as m\n"
+            "try:\n    runpy.run_module('analysis', run_name='__main__')\n"
+            "except SystemExit as e:\n    sys.exit(1 if e.code else 0)\n"
+            "sys.exit(3 if 'torch' in sys.modules else 0)")
+    res = subprocess.run([sys.executable, "-c", code, str(tmp_path / "record"), str(tmp_path / "figs")],
+                         cwd=ROOT, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    drawn = sorted(p.name for p in (tmp_path / "figs" / "validate").glob("*.png"))
+    assert drawn == ["validate-HalfCheetah-v5.png", "validate-Hopper-v5.png"]

@@ -19,6 +19,7 @@ FIGURES ?= paper_figures
 SEEDS ?=
 TASKS ?=
 ALGOS ?=
+SMOOTH ?=
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 BACKEND ?= loky
 SCHEDULER ?=
@@ -89,7 +90,7 @@ plan: install
 	@$(VENV)/bin/mave plan --grid "$(or $(GRID),figure2)" $(SWEEP_ARGS)
 
 figures: install
-	@$(PY) -m analysis --results "$(RESULTS)" --figures "$(FIGURES)" $(PROFILE_GIVEN)
+	@$(PY) -m analysis --results "$(RESULTS)" --figures "$(FIGURES)" $(PROFILE_GIVEN) $(if $(SMOOTH),--smooth "$(SMOOTH)")
 
 run: install
 	@$(VENV)/bin/mave run --algo "$(ALGO)" --env "$(ENV)" --seed "$(SEED)" --profile "$(PROFILE)" \

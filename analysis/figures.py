@@ -1,28 +1,40 @@
-"""Figures 2 and 4 of the paper, and the mechanism figure, from the tidy DataFrame of load.py."""
+"""Figures 2 and 4 of the paper, and the mechanism figure, from the tidy DataFrame of load.py.
+
+Layout for the paper's density (5 tasks, up to 8 algorithms, 10 seeds, 6,000 evaluations a
+run): one legend below the panels; mean +/- one sd over the seeds that reached a step, with no
+band where fewer than 2 did; an optional moving average per seed; T1 from the runs' config as a
+labelled dotted line; x ticks as 0, 0.5M, 1M; the Okabe-Ito colour-blind-safe palette, one colour
+per algorithm in every figure. An incomplete run is drawn as far as it got and ends in an x.
+"""
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.ticker import FuncFormatter, MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 TASKS = ["Ant-v5", "HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Humanoid-v5"]
 # both readings of k (DESIGN 6.1): k = t/T1 (mave-lin*) solid, the literal 1 - eta^t (mave*) dashed
 FIGURE2 = ["mave-lin", "mave", "mave-lin-offline", "mave-offline", "sac", "td3", "brac", "mbpo"]
-FIGURE4 = ["mave-lin", "mave-lin-r", "mave-lin-p", "mave-lin-q", "mave", "mave-r", "mave-p", "mave-q"]
 FIGURE2_REF = ["mave-lin", "mave", "sac-ref", "td3-ref", "brac", "mbpo-ref"]
+FIGURE4 = ["mave-lin", "mave-lin-r", "mave-lin-p", "mave-lin-q", "mave", "mave-r", "mave-p", "mave-q"]
 MECHANISM = ["mave-lin", "mave", "sac"]
 READINGS = "solid: k = t/T1 (mave-lin); dashed: k = 1 - eta^t, the literal Table 1 reading (mave)"
-# one colour per algorithm in every figure; the two readings of one MAVE variant share it
-COLORS = {"mave": "#d62728", "mave-offline": "#ff7f0e", "sac": "#1f77b4", "td3": "#2ca02c",
-          "brac": "#9467bd", "mbpo": "#8c564b", "mave-r": "#17becf", "mave-p": "#bcbd22",
-          "mave-q": "#e377c2", "sb3-sac": "#7f7f7f", "sb3-td3": "#aec7e8", "sac-ref": "#0b3d91",
-          "td3-ref": "#145a14", "mbpo-ref": "#4a2b1f"}
+# Okabe & Ito (2008); algorithms that never share a figure may share a colour
+OKABE_ITO = {"vermillion": "#D55E00", "orange": "#E69F00", "blue": "#0072B2", "green": "#009E73",
+             "purple": "#CC79A7", "black": "#000000", "sky": "#56B4E9", "yellow": "#F0E442", "grey": "#999999"}
+COLORS = {"mave": OKABE_ITO["vermillion"], "mave-offline": OKABE_ITO["orange"], "sac": OKABE_ITO["blue"],
+          "td3": OKABE_ITO["green"], "brac": OKABE_ITO["purple"], "mbpo": OKABE_ITO["black"],
+          "mave-r": OKABE_ITO["sky"], "mave-p": OKABE_ITO["green"], "mave-q": OKABE_ITO["purple"],
+          "sac-ref": OKABE_ITO["sky"], "td3-ref": OKABE_ITO["green"], "mbpo-ref": OKABE_ITO["black"],
+          "sb3-sac": OKABE_ITO["grey"], "sb3-td3": OKABE_ITO["grey"]}
 COLORS.update({f"mave-lin{name[4:]}": COLORS[name] for name in list(COLORS) if name.startswith("mave")})
 LABELS = {"mave": "MAVE", "mave-offline": "MAVE-P (off-line after T1)", "sac": "SAC", "td3": "TD3",
           "brac": "BRAC", "mbpo": "MBPO", "mave-r": "MAVE-R", "mave-p": "MAVE-P", "mave-q": "MAVE-Q",
@@ -31,18 +43,42 @@ LABELS = {"mave": "MAVE", "mave-offline": "MAVE-P (off-line after T1)", "sac": "
 for _name in [n for n in LABELS if n.startswith("mave")]:
     LABELS[f"mave-lin{_name[4:]}"] = LABELS[_name] + ", k=t/T1"
     LABELS[_name] += ", k=1-eta^t"
+BAND_ALPHA = 0.12
 
 
 def line_style(algo: str) -> str:
-    """Dashed for the literal k reading, solid for everything else."""
-    return "--" if algo.startswith("mave") and not algo.startswith("mave-lin") else "-"
+    """Dashed for the literal k reading, dash-dot for SB3's implementations, solid otherwise."""
+    if algo.startswith("mave") and not algo.startswith("mave-lin"):
+        return "--"
+    return "-." if algo.startswith("sb3-") else "-"
+
+
+def step_label(x: float, _pos=None) -> str:
+    """0, 500, 10k, 0.5M, 1M: the x axis in steps without an offset label."""
+    if x == 0:
+        return "0"
+    if abs(x) >= 1e5:
+        return f"{x / 1e6:g}M"
+    if abs(x) >= 1e3:
+        return f"{x / 1e3:g}k"
+    return f"{x:g}"
+
+
+def smoothed(runs: pd.DataFrame, value: str, window: int) -> pd.DataFrame:
+    """Each seed's `value` as a trailing moving average over `window` evaluations (1: as is)."""
+    if window <= 1:
+        return runs
+    runs = runs.sort_values(["seed", "step"]).copy()
+    runs[value] = runs.groupby("seed")[value].transform(lambda v: v.rolling(window, min_periods=1).mean())
+    return runs
 
 
 def seed_band(runs: pd.DataFrame, value: str = "return_mean") -> pd.DataFrame:
     """Mean, sd, min and max across seeds on the union of their evaluation steps.
 
     Each seed is interpolated linearly onto the grid within its own range and never
-    extrapolated, so a step's statistics use the seeds that reached it (column `n`).
+    extrapolated, so a step's statistics use the seeds that reached it (column `n`); the sd is
+    NaN where fewer than 2 did, so no band is drawn from one seed.
     """
     runs = runs.dropna(subset=[value])
     if runs.empty:
@@ -54,61 +90,98 @@ def seed_band(runs: pd.DataFrame, value: str = "return_mean") -> pd.DataFrame:
         curves.append(np.interp(grid, r["step"], r[value], left=np.nan, right=np.nan))
     m = np.vstack(curves)
     n = (~np.isnan(m)).sum(0)
-    mean = np.nanmean(m, 0)
-    sd = np.array([np.nanstd(col, ddof=1) if k > 1 else 0.0 for col, k in zip(m.T, n)])
+    with warnings.catch_warnings():  # all-NaN columns cannot occur: every step is some seed's
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(m, 0)
+        sd = np.where(n > 1, np.nanstd(m, 0, ddof=1), np.nan)
     return pd.DataFrame({"step": grid, "mean": mean, "sd": sd, "lo": np.nanmin(m, 0), "hi": np.nanmax(m, 0),
                          "n": n})
 
 
-def panel_tasks(df: pd.DataFrame) -> list[str]:
-    """The paper's five tasks, then any other task the results hold."""
-    return TASKS + sorted(set(df["env"]) - set(TASKS))
+def panel_tasks(df: pd.DataFrame, algos: list[str] | None = None, profile: str = "") -> list[str]:
+    """The paper's five tasks in its order, then any other task; only those with runs of
+    `algos`, except in the paper profile, which always shows the paper's five."""
+    present = set(df["env"]) if algos is None else set(df[df["algo"].isin(algos)]["env"])
+    if profile == "paper":
+        return TASKS + sorted(present - set(TASKS))
+    return [t for t in TASKS if t in present] + sorted(present - set(TASKS))
+
+
+def run_t1(runs: pd.DataFrame) -> float | None:
+    """T1 from the runs' config.json (load.py's t1 column), when they agree on one."""
+    if "t1" not in runs:
+        return None
+    values = pd.to_numeric(runs["t1"], errors="coerce").dropna().unique()
+    return float(values[0]) if len(values) == 1 else None
 
 
 def offline_part(runs: pd.DataFrame) -> tuple[pd.DataFrame, float | None]:
-    """The off-line phase of mave-offline runs, from T1 on, and T1 (their last on-line step)."""
-    online = runs[runs["phase"] == "online"]
-    t1 = float(online["step"].max()) if not online.empty else None
+    """The off-line phase of mave-offline runs, from T1 (their config's) on, and T1."""
+    t1 = run_t1(runs)
     if t1 is None:
         return runs, None
     return runs[runs["step"] >= t1], t1
 
 
 def draw_panel(ax, df: pd.DataFrame, env: str, algos: list[str], value: str = "return_mean",
-               spread: str = "sd") -> None:
-    """One task's curves; the band is +/- one sd, or with spread="range" the seeds' min-max
-    (for log scales, where mean - sd can fall below zero)."""
+               spread: str = "sd", smooth: int = 1) -> list[tuple[Line2D, str]]:
+    """One task's curves; returns (handle, label) for the shared legend. The band is +/- one sd,
+    or with spread="range" the seeds' min-max (for log scales, where mean - sd can fall below 0)."""
     ax.set_title(env)
     ax.set_xlabel("time step")
-    ax.xaxis.set_major_locator(MaxNLocator(4))
+    ax.xaxis.set_major_locator(MaxNLocator(4, steps=[1, 2, 2.5, 5, 10]))
+    ax.xaxis.set_major_formatter(FuncFormatter(step_label))
     here = df[df["env"] == env]
-    drawn = False
+    handles, t1_marked = [], False
     for algo in algos:
         runs = here[here["algo"] == algo]
         if runs.empty:
             continue
-        t1 = None
+        t1 = run_t1(runs) if algo.startswith("mave") else None
         if algo.endswith("-offline"):
-            runs, t1 = offline_part(runs)
-        band = seed_band(runs, value)
+            runs, _ = offline_part(runs)
+        band = seed_band(smoothed(runs, value, smooth), value)
         if band.empty:
             continue
         color = COLORS.get(algo, "black")
         seeds = runs["seed"].nunique()
-        ax.plot(band["step"], band["mean"], color=color, lw=1.5, ls=line_style(algo),
-                label=f"{LABELS.get(algo, algo)} (n={seeds})")
+        unfinished = runs[runs["status"] != "complete"] if "status" in runs else runs.iloc[:0]
+        n_unfinished = unfinished["seed"].nunique()
+        label = f"{LABELS.get(algo, algo)} (n={seeds}" + (f", {n_unfinished} unfinished)" if n_unfinished else ")")
+        full = band["n"] == seeds
+        line, = ax.plot(band["step"].where(full), band["mean"].where(full), color=color, lw=1.4, ls=line_style(algo))
+        if not full.all():  # where seeds have dropped out (or not yet arrived), a thinner line
+            ax.plot(band["step"], band["mean"], color=color, lw=0.6, ls=line_style(algo))
         lo, hi = ((band["mean"] - band["sd"], band["mean"] + band["sd"]) if spread == "sd"
                   else (band["lo"], band["hi"]))
-        ax.fill_between(band["step"], lo, hi, color=color, alpha=0.2, lw=0)
-        if t1 is not None:
-            ax.axvline(t1, color=color, ls=":", lw=1)
+        ax.fill_between(band["step"], lo, hi, where=band["n"] > 1, color=color, alpha=BAND_ALPHA, lw=0)
+        for _, run in unfinished.groupby("seed"):  # where an unfinished run got to
+            last = run.sort_values("step").dropna(subset=[value]).tail(1)
+            ax.plot(last["step"], last[value], marker="x", color=color, ms=5, ls="none")
+        if t1 is not None and not t1_marked and t1 <= band["step"].max():
+            ax.axvline(t1, color="gray", ls=":", lw=1)
             ax.annotate("T1", (t1, 1.0), xycoords=("data", "axes fraction"), ha="left", va="top",
-                        color=color, fontsize=8)
-        drawn = True
-    if drawn:
-        ax.legend(fontsize=7, loc="best")
-    else:
+                        color="gray", fontsize=8)
+            t1_marked = True
+        handles.append((line, label))
+    if not handles:
         ax.text(0.5, 0.5, "no runs", transform=ax.transAxes, ha="center", va="center", color="gray")
+    return handles
+
+
+def shared_legend(fig, handles: list[tuple[Line2D, str]], ncol: int = 4) -> float:
+    """One legend below the panels, an entry per algorithm (its first panel's n); returns the
+    fraction of the figure's height it takes."""
+    seen: dict[str, Line2D] = {}
+    for line, label in handles:
+        seen.setdefault(label.split(" (n=")[0], (line, label))
+    entries = list(seen.values())
+    if not entries:
+        return 0.0
+    rows = -(-len(entries) // ncol)
+    fig.legend([e[0] for e in entries], [e[1] for e in entries], loc="lower center", ncol=min(ncol, len(entries)),
+               fontsize=8, frameon=False)
+    return 0.05 + 0.05 * rows
 
 
 def save(fig, out: Path, name: str) -> list[Path]:
@@ -120,35 +193,46 @@ def save(fig, out: Path, name: str) -> list[Path]:
     return paths
 
 
-def return_figure(df: pd.DataFrame, algos: list[str], title: str, out: Path, name: str) -> list[Path]:
-    """Average return against time step per task, mean +/- one sd across seeds (the paper's CI)."""
-    tasks = panel_tasks(df)
-    fig, axes = plt.subplots(1, len(tasks), figsize=(4 * len(tasks), 3.6), squeeze=False)
+def band_words(df: pd.DataFrame, smooth: int) -> str:
+    """What a curve and its band are, for a title."""
+    seeds = df.groupby(["algo", "env"])["seed"].nunique()
+    n = f"{seeds.min()}" if len(seeds) and seeds.min() == seeds.max() else (f"{seeds.min()}-{seeds.max()}" if len(seeds) else "0")
+    words = f"mean ± 1 sd over n = {n} seeds (no band where fewer than 2 reached a step)"
+    return words + (f"; moving average over {smooth} evaluations per seed" if smooth > 1 else "")
+
+
+def return_figure(df: pd.DataFrame, algos: list[str], title: str, out: Path, name: str,
+                  profile: str = "", smooth: int = 1) -> list[Path]:
+    """Average return against time step per task, in one row of panels with a shared legend."""
+    tasks = panel_tasks(df, algos, profile) or TASKS[:1]
+    fig, axes = plt.subplots(1, len(tasks), figsize=(3.6 * len(tasks) + 0.6, 3.6), squeeze=False)
+    handles = []
     for i, (ax, env) in enumerate(zip(axes[0], tasks)):
-        draw_panel(ax, df, env, algos)
+        handles += draw_panel(ax, df, env, algos, smooth=smooth)
         ax.set_title(f"({chr(97 + i)}) {env}")
     axes[0][0].set_ylabel("average return")
-    fig.suptitle(title)
-    fig.tight_layout()
+    bottom = shared_legend(fig, handles)
+    fig.suptitle(f"{title}\n{band_words(df[df['algo'].isin(algos)], smooth)}", fontsize=10)
+    fig.tight_layout(rect=(0, bottom, 1, 1))
     return save(fig, out, name)
 
 
-def figure2(df: pd.DataFrame, out: Path, profile: str = "") -> list[Path]:
+def figure2(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -> list[Path]:
     return return_figure(df, FIGURE2, f"Figure 2: MAVE against the baselines ({profile or 'all'} profile)\n"
-                         + READINGS, out, "figure2")
+                         + READINGS, out, "figure2", profile, smooth)
 
 
-def figure2_ref(df: pd.DataFrame, out: Path, profile: str = "") -> list[Path]:
+def figure2_ref(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -> list[Path]:
     return return_figure(df, FIGURE2_REF, f"MAVE against the baselines as published ({profile or 'all'} profile)\n"
-                         + READINGS, out, "figure2-ref")
+                         + READINGS, out, "figure2-ref", profile, smooth)
 
 
-def figure4(df: pd.DataFrame, out: Path, profile: str = "") -> list[Path]:
+def figure4(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -> list[Path]:
     return return_figure(df, FIGURE4, f"Figure 4: ablations ({profile or 'all'} profile)\n" + READINGS,
-                         out, "figure4")
+                         out, "figure4", profile, smooth)
 
 
-def mechanism(df: pd.DataFrame, out: Path, profile: str = "") -> list[Path]:
+def mechanism(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -> list[Path]:
     """q_bias, the model's one-step errors, k and the policy's std over time: does MAVE lower
     overestimation, and does the std train or sit on a bound?"""
     quantities = [("q_bias", "Q bias (Q - MC return)", False),
@@ -156,13 +240,14 @@ def mechanism(df: pd.DataFrame, out: Path, profile: str = "") -> list[Path]:
                   ("model_reward_mse", "model reward MSE", True),
                   ("k", "k", False),
                   ("policy_std", "policy std (mean)", False)]
-    tasks = [t for t in panel_tasks(df) if not df[(df["env"] == t) & df["algo"].isin(MECHANISM)].empty] or TASKS[:1]
-    fig, axes = plt.subplots(len(quantities), len(tasks), figsize=(4 * len(tasks), 2.6 * len(quantities)),
+    tasks = panel_tasks(df, MECHANISM, profile) or TASKS[:1]
+    fig, axes = plt.subplots(len(quantities), len(tasks), figsize=(3.6 * len(tasks) + 0.6, 2.6 * len(quantities)),
                              squeeze=False)
+    handles = []
     for col, env in enumerate(tasks):
         for row, (value, label, log) in enumerate(quantities):
             ax = axes[row][col]
-            draw_panel(ax, df, env, MECHANISM, value, spread="range" if log else "sd")
+            handles += draw_panel(ax, df, env, MECHANISM, value, spread="range" if log else "sd", smooth=smooth)
             if row:
                 ax.set_title("")
             if col == 0:
@@ -171,8 +256,10 @@ def mechanism(df: pd.DataFrame, out: Path, profile: str = "") -> list[Path]:
                 ax.set_yscale("log")
             if value == "q_bias":
                 ax.axhline(0.0, color="gray", lw=0.8)  # above zero: overestimation
+    bottom = shared_legend(fig, handles, ncol=3)
     fig.suptitle(f"Mechanism: overestimation, model error and policy std, MAVE against SAC "
                  f"({profile or 'all'} profile)\n{READINGS}\n"
-                 "bands: +/- one sd; on log scales, the seeds' min-max range")
-    fig.tight_layout()
+                 f"{band_words(df[df['algo'].isin(MECHANISM)], smooth)}; on log scales the band is "
+                 "the seeds' min-max", fontsize=10)
+    fig.tight_layout(rect=(0, bottom * 0.4, 1, 1))
     return save(fig, out, "mechanism")

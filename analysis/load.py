@@ -12,7 +12,9 @@ import json
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+from pandas.api.types import union_categoricals
 
 # DESIGN.md section 4; tests/test_analysis.py checks it against the writer's list.
 COLUMNS = ["algo", "env", "seed", "step", "phase", "return_mean", "return_std", "return_min",
@@ -20,7 +22,8 @@ COLUMNS = ["algo", "env", "seed", "step", "phase", "return_mean", "return_std", 
            "critic_loss", "actor_loss", "wall_time_s", "sps", "policy_std"]
 # the columns before policy_std was added (issue 10): such a file is named as old, not as corrupt
 OLD_COLUMNS = COLUMNS[:-1]
-NUMERIC = [c for c in COLUMNS if c not in ("algo", "env", "phase")]
+STRINGS = ("algo", "env", "phase")  # categorical columns: cheap to concatenate and to group by
+NUMERIC = [c for c in COLUMNS if c not in STRINGS]
 RUN_COLUMNS = ["profile", "status", "t1", "total_steps"]  # added per run by load_runs
 
 
@@ -53,23 +56,29 @@ def read_eval_csv(path: Path) -> pd.DataFrame:
     is caught by counting the separators, a row with one too many by the parser itself.
     """
     try:
-        text = Path(path).read_text(encoding="utf-8-sig")  # a BOM is not part of the first column's name
+        data = Path(path).read_bytes()
+        data = data[3:] if data.startswith(b"\xef\xbb\xbf") else data  # a BOM is not part of a name
+        header_end = data.find(b"\n")
+        header = data[: header_end if header_end >= 0 else len(data)].decode("utf-8")
     except (OSError, UnicodeDecodeError) as err:
         raise ValueError(f"unreadable ({type(err).__name__})") from None
-    lines = [line for line in text.split("\n") if line.strip()]  # blank lines (a trailing one) carry nothing
-    if not lines:
+    if not data.strip():
         raise ValueError("empty file")
-    check_columns(next(csv.reader([lines[0]])))
-    if len(lines) < 2:
+    if not data.endswith(b"\n"):
+        raise ValueError("the last line is incomplete (half-written?)")
+    data = data.rstrip() + b"\n"  # trailing blank lines carry nothing
+    check_columns(next(csv.reader([header.rstrip("\r")])))
+    body = data[header_end + 1:]
+    if not body:
         raise ValueError("no rows")
-    if not text.endswith("\n") or text.count(",") != (len(COLUMNS) - 1) * len(lines):
-        short = next((i for i, line in enumerate(lines[1:], start=2)
-                      if line.count(",") != len(COLUMNS) - 1), len(lines))
+    if body.count(b",") != (len(COLUMNS) - 1) * body.count(b"\n"):  # the slow search only when broken
+        lines = body.split(b"\n")
+        short = next((i for i, line in enumerate(lines, start=2) if line.count(b",") != len(COLUMNS) - 1), 2)
         raise ValueError(f"line {short} is incomplete (half-written?)")
     try:
-        df = pd.read_csv(io.StringIO(text), dtype={c: "string" for c in ("algo", "env", "phase")},
+        df = pd.read_csv(io.BytesIO(data), dtype={c: "category" for c in STRINGS},
                          keep_default_na=False, na_values=[""], engine="c")
-    except (pd.errors.ParserError, ValueError) as err:
+    except (pd.errors.ParserError, ValueError, UnicodeDecodeError) as err:
         raise ValueError(f"unparseable ({str(err).splitlines()[0]})") from None
     for col in NUMERIC:
         if not pd.api.types.is_numeric_dtype(df[col]):
@@ -78,8 +87,6 @@ def read_eval_csv(path: Path) -> pd.DataFrame:
         raise ValueError("a row lacks algo, env, seed, step or return_mean (half-written?)")
     df["seed"] = df["seed"].astype(int)
     df["step"] = df["step"].astype(int)
-    for col in ("algo", "env", "phase"):
-        df[col] = df[col].astype(object).where(df[col].notna(), None)
     return df
 
 
@@ -126,7 +133,7 @@ def load_runs(results: str | Path, profile: str | None = None, strict: bool = Fa
     ValueError naming it. A second copy of a run is named in a DuplicateRun warning and left out.
     """
     results = Path(results)
-    frames, seen = [], {}
+    frames, seen, runs = [], {}, []
     for path in sorted(results.rglob("eval.csv")):
         ident = run_identity(path, results)
         if ident is None or (profile is not None and ident[0] != profile):
@@ -144,11 +151,33 @@ def load_runs(results: str | Path, profile: str | None = None, strict: bool = Fa
             continue
         seen[ident] = path
         cfg = run_config(path.parent)
-        df.insert(0, "profile", ident[0])
-        df["status"] = run_state(path.parent)
-        df["t1"] = cfg.get("t1")
-        df["total_steps"] = cfg.get("total_steps")
         frames.append(df)
+        runs.append((ident[0], run_state(path.parent), cfg.get("t1"), cfg.get("total_steps"), len(df)))
     if not frames:
         return pd.DataFrame(columns=["profile", *COLUMNS, *RUN_COLUMNS[1:]])
-    return pd.concat(frames, ignore_index=True)
+    return assemble(frames, runs)
+
+
+def assemble(frames: list[pd.DataFrame], runs: list[tuple]) -> pd.DataFrame:
+    """One frame from the runs': the numeric columns stacked as one block, the categorical ones
+    united, and the per-run columns repeated over each run's rows as codes (plain concat would
+    turn categoricals into objects, and is several times slower)."""
+    lengths = np.array([r[-1] for r in runs])
+    numeric = [c for c in COLUMNS if c not in STRINGS]
+    block = np.concatenate([f[numeric].to_numpy(dtype=float) for f in frames])
+    df = pd.DataFrame(block, columns=numeric)
+    df["seed"] = df["seed"].astype(int)
+    df["step"] = df["step"].astype(int)
+
+    def per_run(values: list) -> pd.Categorical:
+        categories = sorted(set(values))
+        codes = np.repeat([categories.index(v) for v in values], lengths)
+        return pd.Categorical.from_codes(codes, categories)
+    # inserted one by one: building a new frame from columns would copy the float block again
+    df.insert(0, "profile", per_run([r[0] for r in runs]))
+    for col in STRINGS:
+        df.insert(COLUMNS.index(col) + 1, col, union_categoricals([f[col] for f in frames], ignore_order=True))
+    df["status"] = per_run([r[1] for r in runs])
+    for i, col in ((2, "t1"), (3, "total_steps")):
+        df[col] = np.repeat(np.array([np.nan if r[i] is None else r[i] for r in runs], dtype=float), lengths)
+    return df

@@ -66,7 +66,8 @@ def write_stats(df: pd.DataFrame, out: Path, profile: str) -> list[Path]:
     return [out / "stats.md", out / "stats.csv", out / "stats_improvement.csv"]
 
 
-def render_all(results: Path, out: Path, profile: str | None = None) -> tuple[pd.DataFrame, list[Path]]:
+def render_all(results: Path, out: Path, profile: str | None = None,
+               smooth: int = 1) -> tuple[pd.DataFrame, list[Path]]:
     """Load the runs of one profile, then write every figure and table; returns both.
 
     Every check comes before the first file is written: a missing RESULTS, a profile with no
@@ -75,11 +76,11 @@ def render_all(results: Path, out: Path, profile: str | None = None) -> tuple[pd
     results, out = Path(results), Path(out)
     profile = choose_profile(results, profile)
     df = load_runs(results, profile, strict=True)
-    written = figures.figure2(df, out, profile or "")
+    written = figures.figure2(df, out, profile or "", smooth)
     if df["algo"].isin([a for a in figures.FIGURE2_REF if a.endswith("-ref")]).any():
-        written += figures.figure2_ref(df, out, profile or "")
-    written += figures.figure4(df, out, profile or "")
-    written += figures.mechanism(df, out, profile or "")
+        written += figures.figure2_ref(df, out, profile or "", smooth)
+    written += figures.figure4(df, out, profile or "", smooth)
+    written += figures.mechanism(df, out, profile or "", smooth)
     if profile == "validate":  # make validate's pairs, one figure per task
         from . import validation
         written += validation.figures(df[df["status"] == "complete"], out / "validate")
@@ -92,9 +93,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--results", default="results")
     parser.add_argument("--figures", default="paper_figures")
     parser.add_argument("--profile", default=None)
+    parser.add_argument("--smooth", type=int, default=1,
+                        help="moving average over this many evaluations per seed (1: none)")
     args = parser.parse_args(argv)
     try:
-        df, written = render_all(Path(args.results), Path(args.figures), args.profile)
+        if args.smooth < 1:
+            raise ValueError(f"SMOOTH takes a whole number of at least 1, got {args.smooth}")
+        df, written = render_all(Path(args.results), Path(args.figures), args.profile, args.smooth)
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)

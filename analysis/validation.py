@@ -108,16 +108,18 @@ def figures(df: pd.DataFrame, out: Path, pairs=None, thresholds=None) -> list[Pa
         pairs, thresholds = read_grid()
     written = []
     for env in sorted(df["env"].unique()):
-        fig, axes = plt.subplots(1, len(pairs), figsize=(4 * len(pairs), 3.4), squeeze=False)
+        fig, axes = plt.subplots(1, len(pairs), figsize=(3.6 * len(pairs) + 0.6, 3.4), squeeze=False)
+        handles = []
         for ax, (ours, theirs) in zip(axes[0], pairs):
-            fig_lib.draw_panel(ax, df, env, [ours, theirs])
+            handles += fig_lib.draw_panel(ax, df, env, [ours, theirs])
             if env in thresholds:
                 ax.axhline(thresholds[env], color="gray", ls=":", lw=1)
             ax.set_title(f"{ours} against {theirs}", fontsize=9)
         axes[0][0].set_ylabel("average return")
-        fig.suptitle(f"Validation, {env}: complete runs, mean +/- one sd over seeds; "
-                     "dotted: the learning threshold")
-        fig.tight_layout()
+        bottom = fig_lib.shared_legend(fig, handles, ncol=3)
+        fig.suptitle(f"Validation, {env} (validate profile): {fig_lib.band_words(df[df['env'] == env], 1)}\n"
+                     "dotted horizontal: the learning threshold", fontsize=10)
+        fig.tight_layout(rect=(0, bottom, 1, 1))
         written += fig_lib.save(fig, Path(out), f"validate-{env}")
     return written
 

@@ -19,6 +19,7 @@ from mave.envs import check_env_id
 from mave.errors import EnvError
 
 from .evaluation import measure_eval
+from .loading import measure_loading
 from .report import PAIRS, SETS, render, write
 from .throughput import measure
 
@@ -66,12 +67,15 @@ def main(argv: list[str] | None = None) -> None:
         for env in eval_tasks:
             print(f"{env}: evaluation cost ...", flush=True)
             evals.append(pool.submit(measure_eval, env).result())
-    text = render(pairs, evals, args)
+        print("loading the paper grid's CSVs ...", flush=True)
+        loading = pool.submit(measure_loading).result()
+    text = render(pairs, evals, args, loading)
     print(text)
     out = Path(args.out)
     write(out, text)
     # the raw numbers beside the page, for anyone who wants to compare runs
-    out.with_suffix(".json").write_text(json.dumps({"pairs": pairs, "evaluations": evals}, indent=1) + "\n")
+    out.with_suffix(".json").write_text(json.dumps({"pairs": pairs, "evaluations": evals, "loading": loading},
+                                                   indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ def runs(m: dict) -> str:
     return f"{m['sps']:.1f}" + (f" ({', '.join(f'{x:.1f}' for x in each)})" if len(each) > 1 else "")
 
 
-def render(pairs: list[tuple[dict, dict]], evals: list[dict], args) -> str:
+def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dict | None = None) -> str:
     lines = [START, "", f"Measured {datetime.date.today()} by `make bench` on: {machine()}.", "",
              f"Training throughput: {args.warmup} warm-up steps, then {args.steps} timed steps, one torch "
              f"thread, one run at a time; each algorithm of a row ran {args.repeats} times, alternating "
@@ -61,6 +61,11 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args) -> str:
             shares.append("-" if rate is None else f"{ev['evaluate_s'] / (ev['evaluate_s'] + 500 / rate):.0%}")
         lines.append(f"| {ev['env']} | {ev['steps']} | {ev['bare_steps_per_s']:.0f} | {ev['rollout_s']:.2f} "
                      f"| {ev['bare_s']:.2f} | {ev['ratio']:.2f} | {ev['evaluate_s']:.2f} | {shares[0]} | {shares[1]} |")
+    if loading is not None:
+        verdict = "met" if loading["seconds"] < 5.0 else "**not met**"
+        lines += ["", f"Loading the paper grid's CSVs (`analysis.load.load_runs`, synthetic: {loading['runs']} runs, "
+                  f"{loading['rows']:,} rows, one evaluation every 500 steps to 3M): {loading['seconds']:.1f} s "
+                  f"(asked < 5 s: {verdict})."]
     return "\n".join(lines + ["", END])
 
 

@@ -189,11 +189,15 @@ def test_each_run_carries_its_state_and_config(tmp_path):
     assert df.loc[0, "t1"] == 250 and df.loc[0, "total_steps"] == 500 and pd.isna(df.loc[2, "t1"])
 
 
-def test_offline_curve_starts_at_t1():
-    df = pd.DataFrame({"algo": "mave-offline", "env": "E", "seed": 0, "step": [1, 2, 3, 4],
+def test_offline_curve_starts_at_the_configs_t1_even_with_no_offline_rows():
+    df = pd.DataFrame({"algo": "mave-offline", "env": "E", "seed": 0, "step": [1, 2, 3, 4], "t1": 2,
                        "phase": ["online", "online", "offline", "offline"], "return_mean": [0, 1, 2, 3.0]})
     part, t1 = figures.offline_part(df)
     assert t1 == 2 and part["step"].tolist() == [2, 3, 4]
+    # a run stopped before T1: nothing off-line to draw, and T1 is not guessed from the last step
+    early = df[df["step"] <= 1].assign(t1=3)
+    part, t1 = figures.offline_part(early)
+    assert t1 == 3 and part.empty
 
 
 def test_analysis_never_imports_torch():

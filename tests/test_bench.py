@@ -70,3 +70,15 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, args, message):
     assert proc.returncode != 0
     assert message in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
     assert not out.exists() and not out.with_suffix(".json").exists()
+
+
+def test_loading_line_and_the_synthetic_paper_grid(tmp_path):
+    from bench.loading import write_paper_grid
+    from analysis.load import load_runs
+    n = write_paper_grid(tmp_path, seeds=2, evaluations=30, algos=["sac", "mave"], tasks=["Hopper-v5"])
+    df = load_runs(tmp_path, "paper", strict=True)
+    assert n == 4 and len(df) == 4 * 30 and set(df["status"]) == {"complete"} and df["t1"].eq(1e6).all()
+    args = Namespace(warmup=5000, steps=1000, repeats=2)
+    fast = render([], [], args, {"runs": 400, "rows": 2_400_000, "seconds": 3.2})
+    slow = render([], [], args, {"runs": 400, "rows": 2_400_000, "seconds": 7.9})
+    assert "3.2 s (asked < 5 s: met)" in fast and "7.9 s (asked < 5 s: **not met**)" in slow

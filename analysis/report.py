@@ -44,24 +44,36 @@ def markdown(df: pd.DataFrame, digits: int = 1) -> str:
 
 
 def write_stats(df: pd.DataFrame, out: Path, profile: str) -> list[Path]:
-    finals = stats.final_returns(df[df["status"] == "complete"] if "status" in df else df)
+    """stats.md and its CSVs, from complete runs only; unfinished runs are counted, not used."""
+    complete = df[df["status"] == "complete"] if "status" in df else df
+    finals = stats.final_returns(complete)
     summary = stats.summary_table(finals)
     improvement = stats.improvement_table(finals)
-    aggregate = stats.aggregate_table(finals)
+    aggregate, tasks = stats.aggregate_table(finals)
+    refs = stats.reference_scores()
+    unfinished = df[df["status"] != "complete"].drop_duplicates(["algo", "env", "seed"]) if "status" in df else df.iloc[:0]
     out.mkdir(parents=True, exist_ok=True)
     summary.to_csv(out / "stats.csv", index=False)
     improvement.to_csv(out / "stats_improvement.csv", index=False)
     text = [f"# Final-return statistics ({profile or 'all'} profile)", "",
-            "Final return: a run's mean evaluation return over its last 10% of evaluations. "
-            "Intervals: 95% percentile bootstrap, 2000 resamples, stratified by task. "
-            "IQM: mean of the middle 50% of runs.", "",
+            "Final return: a run's mean evaluation return over its last 10% of evaluations; only "
+            "complete runs (those with DONE) count"
+            + (f", and {len(unfinished)} unfinished or failed runs are left out" if len(unfinished) else "")
+            + f". Intervals: 95% percentile bootstrap, {stats.BOOTSTRAP_REPS:,} resamples, stratified by "
+            f"task, left blank below {stats.MIN_RUNS} runs. IQM: mean of the middle 50% of runs "
+            "(rliable's estimators).", "",
             "## Per task and algorithm", "", markdown(summary), "",
             "## Probability that MAVE's final return beats each baseline's", "",
             markdown(improvement, 3) if not improvement.empty else "(no task where both ran)", "",
             "## Aggregate over tasks", "",
-            "Scores are min-max normalised per task by the lowest and highest final return of any "
-            "run there (the paper gives no reference scores), then pooled.", "",
-            markdown(aggregate, 3) if not aggregate.empty else "(no runs)", ""]
+            "Scores are normalised per task by fixed reference scores (analysis/reference_scores.csv): "
+            "0 is a uniform-random policy's return, 1 a named reference's ("
+            + ", ".join(f"{env}: {r['reference_name']} {r['reference']:.0f}, random {r['random']:.0f}"
+                        for env, r in refs.iterrows())
+            + "). The aggregate mean is the mean of per-task means; the IQM pools every run's score. "
+            f"Every algorithm is aggregated over the same tasks, those all of them ran: "
+            f"{', '.join(tasks) or 'none'}.", "",
+            markdown(aggregate, 3) if not aggregate.empty else "(no task that every algorithm ran)", ""]
     (out / "stats.md").write_text("\n".join(text))
     return [out / "stats.md", out / "stats.csv", out / "stats_improvement.csv"]
 

@@ -1,14 +1,25 @@
-"""Statistics the paper lacks: final returns with IQM and stratified-bootstrap intervals.
+"""Statistics the paper lacks, as rliable (Agarwal et al., 2021) defines them, in numpy.
 
-The estimators are rliable's (Agarwal et al., 2021), written out in numpy: rliable 1.2.0 cannot
-be imported beside pandas 3 (its dependency arch 7.2.0 fails at import).
+- Final return: a run's mean evaluation return over its last 10% of evaluations.
+- Score matrices: runs x tasks, over the tasks every compared algorithm ran, normalised by fixed
+  per-task reference scores (reference_scores.csv), so one algorithm's number never depends on
+  what else is in the folder.
+- Aggregate mean: the mean of per-task means; IQM: the trimmed mean of all runs' scores.
+- Intervals: 95% percentile bootstrap, stratified by task (runs resampled within each task),
+  50,000 resamples drawn at once; left blank, with the reason, below MIN_RUNS runs.
+rliable 1.2.0 cannot be imported beside pandas 3 (its dependency arch 7.2.0 fails at import);
+tests/test_analysis.py pins these estimators to numbers rliable itself produced.
 """
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-BOOTSTRAP_REPS = 2000
+BOOTSTRAP_REPS = 50_000
+MIN_RUNS = 5  # fewer runs: an interval would be little more than the runs' own min and max
+REFERENCE_SCORES = Path(__file__).resolve().parent / "reference_scores.csv"
 
 
 def final_returns(df: pd.DataFrame, window: float = 0.1) -> pd.DataFrame:
@@ -24,95 +35,148 @@ def final_returns(df: pd.DataFrame, window: float = 0.1) -> pd.DataFrame:
                                        "last_step", "evaluations"])
 
 
-def iqm(x: np.ndarray) -> float:
-    """Interquartile mean: the mean of the middle 50% of the scores (rliable's IQM)."""
-    x = np.sort(np.asarray(x, dtype=float))
-    n = len(x)
+def iqm(x: np.ndarray, axis: int | None = None):
+    """Interquartile mean: the mean of the middle 50% of the scores, as scipy.stats.trim_mean(x,
+    0.25) (rliable's IQM) cuts int(0.25 n) from each end; along `axis` for a batch of samples."""
+    x = np.sort(np.asarray(x, dtype=float), axis=axis)
+    if axis is None:
+        x = x.ravel()
+        axis = 0
+    n = x.shape[axis]
     if n == 0:
         return float("nan")
-    # fractional trimming, as rliable's scipy.stats.trim_mean(x, 0.25) rounds down
     cut = int(0.25 * n)
-    return float(x[cut:n - cut].mean())
+    out = np.take(x, np.arange(cut, n - cut), axis=axis).mean(axis=axis)
+    return float(out) if np.ndim(out) == 0 else out
 
 
-def stratified_bootstrap_ci(groups: list[np.ndarray], statistic, reps: int = BOOTSTRAP_REPS,
-                            seed: int = 0, level: float = 0.95) -> tuple[float, float]:
-    """Percentile interval of `statistic(groups)` with each group (task) resampled on its own."""
+def stratified_bootstrap(groups: list[np.ndarray], statistic, reps: int = BOOTSTRAP_REPS,
+                         seed: int = 0) -> np.ndarray:
+    """`statistic` of `reps` resamples at once: each group (task) resampled with replacement on its
+    own into a (reps, n_group) array; `statistic` maps that list to `reps` values."""
     rng = np.random.default_rng(seed)
-    values = []
-    for _ in range(reps):
-        sample = [g[rng.integers(0, len(g), len(g))] for g in groups]
-        values.append(statistic(sample))
+    return statistic([g[rng.integers(0, len(g), (reps, len(g)))] for g in groups])
+
+
+def percentile_interval(values: np.ndarray, level: float = 0.95) -> tuple[float, float]:
     lo, hi = np.percentile(values, [50 * (1 - level), 100 - 50 * (1 - level)])
     return float(lo), float(hi)
 
 
-def probability_of_improvement(x: np.ndarray, y: np.ndarray) -> float:
-    """P(X > Y) + P(X = Y)/2 over all run pairs: the Mann-Whitney U statistic over n m."""
-    x, y = np.asarray(x, dtype=float)[:, None], np.asarray(y, dtype=float)[None, :]
-    return float(((x > y) + 0.5 * (x == y)).mean())
+def stratified_bootstrap_ci(groups: list[np.ndarray], statistic, reps: int = BOOTSTRAP_REPS,
+                            seed: int = 0, level: float = 0.95) -> tuple[float, float]:
+    """Percentile interval of a vectorised `statistic` (see stratified_bootstrap)."""
+    return percentile_interval(stratified_bootstrap(groups, statistic, reps, seed), level)
+
+
+def mean_of_task_means(samples: list[np.ndarray]) -> np.ndarray:
+    """rliable's aggregate mean on a batch: per task the mean over runs, then the mean over tasks."""
+    return np.mean([s.mean(-1) for s in samples], axis=0)
+
+
+def pooled_iqm(samples: list[np.ndarray]) -> np.ndarray:
+    """rliable's aggregate IQM on a batch: the IQM of every run's score on every task."""
+    return iqm(np.concatenate(samples, axis=-1), axis=-1)
+
+
+def probability_of_improvement(x: np.ndarray, y: np.ndarray):
+    """P(X > Y) + P(X = Y)/2 over all run pairs: Mann-Whitney's U over n m (rliable's, one task);
+    x and y may carry a leading batch axis."""
+    x, y = np.asarray(x, dtype=float)[..., :, None], np.asarray(y, dtype=float)[..., None, :]
+    out = ((x > y) + 0.5 * (x == y)).mean((-2, -1))
+    return float(out) if np.ndim(out) == 0 else out
+
+
+def too_few(*counts: int) -> str:
+    """The reason an interval is left blank, or "" when every count is at least MIN_RUNS."""
+    low = min(counts) if counts else 0
+    return f"blank: {low} runs (< {MIN_RUNS})" if low < MIN_RUNS else ""
 
 
 def summary_table(finals: pd.DataFrame) -> pd.DataFrame:
-    """Per task and algorithm: runs, mean, sd, IQM, and 95% bootstrap intervals of mean and IQM."""
+    """Per task and algorithm: complete runs, the range of their last steps, mean, sd, IQM and
+    95% bootstrap intervals of mean and IQM (blank below MIN_RUNS runs)."""
     rows = []
     for (env, algo), g in finals.groupby(["env", "algo"], sort=True):
         x = g["final_return"].to_numpy()
-        mean_ci = stratified_bootstrap_ci([x], lambda s: s[0].mean())
-        iqm_ci = stratified_bootstrap_ci([x], lambda s: iqm(s[0]))
-        rows.append({"env": env, "algo": algo, "runs": len(x), "mean": x.mean(),
-                     "sd": x.std(ddof=1) if len(x) > 1 else float("nan"),
+        note = too_few(len(x))
+        mean_ci = iqm_ci = (float("nan"), float("nan"))
+        if not note:
+            mean_ci = stratified_bootstrap_ci([x], lambda s: s[0].mean(-1))
+            iqm_ci = stratified_bootstrap_ci([x], lambda s: iqm(s[0], axis=-1))
+        steps = g["last_step"]
+        rows.append({"env": env, "algo": algo, "runs": len(x),
+                     "last_steps": f"{steps.min()}" if steps.min() == steps.max() else f"{steps.min()}-{steps.max()}",
+                     "mean": x.mean(), "sd": x.std(ddof=1) if len(x) > 1 else float("nan"),
                      "mean_ci_low": mean_ci[0], "mean_ci_high": mean_ci[1],
-                     "iqm": iqm(x), "iqm_ci_low": iqm_ci[0], "iqm_ci_high": iqm_ci[1]})
+                     "iqm": iqm(x), "iqm_ci_low": iqm_ci[0], "iqm_ci_high": iqm_ci[1], "interval": note})
     return pd.DataFrame(rows)
 
 
-def normalised(finals: pd.DataFrame) -> pd.DataFrame:
-    """Scores mapped per task onto [0, 1] by the lowest and highest final return of any run there.
+def reference_scores(path: Path = REFERENCE_SCORES) -> pd.DataFrame:
+    """Per task: the random policy's return (score 0) and a named reference's (score 1)."""
+    return pd.read_csv(path, comment="#").set_index("env")
 
-    The paper gives no random or expert reference scores, so the reference is the data itself:
-    an aggregate says how algorithms rank against each other, not against a fixed yardstick.
-    """
-    out = finals.copy()
-    lo = out.groupby("env")["final_return"].transform("min")
-    hi = out.groupby("env")["final_return"].transform("max")
-    span = (hi - lo).where(hi > lo, 1.0)
-    out["score"] = (out["final_return"] - lo) / span
+
+def normalised(finals: pd.DataFrame, refs: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Scores (return - random) / (reference - random) from the fixed table; tasks it lacks are
+    left out."""
+    refs = reference_scores() if refs is None else refs
+    out = finals[finals["env"].isin(refs.index)].copy()
+    lo = out["env"].map(refs["random"]).astype(float)
+    hi = out["env"].map(refs["reference"]).astype(float)
+    out["score"] = (out["final_return"] - lo) / (hi - lo)
     return out
 
 
-def aggregate_table(finals: pd.DataFrame) -> pd.DataFrame:
-    """Across tasks on normalised scores: mean and IQM with task-stratified 95% intervals."""
-    scores = normalised(finals)
-    rows = []
-    for algo, g in scores.groupby("algo", sort=True):
-        groups = [t["score"].to_numpy() for _, t in g.groupby("env")]
-        pooled = lambda s: np.concatenate(s)  # noqa: E731
-        rows.append({"algo": algo, "tasks": len(groups), "runs": len(g),
-                     "mean": pooled(groups).mean(),
-                     "mean_ci": stratified_bootstrap_ci(groups, lambda s: pooled(s).mean()),
-                     "iqm": iqm(pooled(groups)),
-                     "iqm_ci": stratified_bootstrap_ci(groups, lambda s: iqm(pooled(s)))})
-    return pd.DataFrame(rows)
+def common_tasks(finals: pd.DataFrame) -> list[str]:
+    """The tasks on which every algorithm in `finals` has a complete run."""
+    per_algo = [set(g["env"]) for _, g in finals.groupby("algo")]
+    return sorted(set.intersection(*per_algo)) if per_algo else []
 
 
-def improvement_table(finals: pd.DataFrame, reference: str = "mave") -> pd.DataFrame:
-    """P(reference > baseline), averaged over the tasks both ran, with a stratified interval."""
+def aggregate_table(finals: pd.DataFrame, refs: pd.DataFrame | None = None) -> tuple[pd.DataFrame, list[str]]:
+    """Across the common tasks on normalised scores: mean of per-task means and IQM, each with a
+    task-stratified 95% interval (blank where a task has fewer than MIN_RUNS runs); and the tasks."""
+    scores = normalised(finals, refs)
+    tasks = common_tasks(scores)
     rows = []
-    ref = finals[finals["algo"] == reference]
-    for algo in sorted(set(finals["algo"]) - {reference}):
-        other = finals[finals["algo"] == algo]
-        tasks = sorted(set(ref["env"]) & set(other["env"]))
-        if not tasks:
+    for algo, g in scores[scores["env"].isin(tasks)].groupby("algo", sort=True):
+        groups = [t["score"].to_numpy() for _, t in g.groupby("env", sort=True)]
+        note = too_few(*(len(x) for x in groups))
+        row = {"algo": algo, "tasks": len(groups), "runs": len(g),
+               "mean": float(mean_of_task_means([x[None] for x in groups])[0]),
+               "mean_ci": (float("nan"), float("nan")), "iqm": iqm(np.concatenate(groups)),
+               "iqm_ci": (float("nan"), float("nan")), "interval": note}
+        if not note:
+            row["mean_ci"] = stratified_bootstrap_ci(groups, mean_of_task_means)
+            row["iqm_ci"] = stratified_bootstrap_ci(groups, pooled_iqm)
+        rows.append(row)
+    return pd.DataFrame(rows), tasks
+
+
+def improvement_table(finals: pd.DataFrame, references=("mave-lin", "mave")) -> pd.DataFrame:
+    """P(reference > baseline), the mean over the tasks both ran of the per-task probability,
+    with a 95% interval resampling each side's runs within each task on its own."""
+    rows = []
+    for reference in references:
+        ref = finals[finals["algo"] == reference]
+        if ref.empty:
             continue
-        pairs = [(ref[ref["env"] == t]["final_return"].to_numpy(),
-                  other[other["env"] == t]["final_return"].to_numpy()) for t in tasks]
-        point = np.mean([probability_of_improvement(x, y) for x, y in pairs])
-        rng = np.random.default_rng(0)
-        boot = [np.mean([probability_of_improvement(x[rng.integers(0, len(x), len(x))],
-                                                    y[rng.integers(0, len(y), len(y))])
-                         for x, y in pairs]) for _ in range(BOOTSTRAP_REPS)]
-        lo, hi = np.percentile(boot, [2.5, 97.5])
-        rows.append({"reference": reference, "baseline": algo, "tasks": len(tasks),
-                     "p_improvement": point, "ci_low": lo, "ci_high": hi})
+        for algo in sorted(set(finals["algo"]) - set(references)):
+            other = finals[finals["algo"] == algo]
+            tasks = sorted(set(ref["env"]) & set(other["env"]))
+            if not tasks:
+                continue
+            pairs = [(ref[ref["env"] == t]["final_return"].to_numpy(),
+                      other[other["env"] == t]["final_return"].to_numpy()) for t in tasks]
+            point = float(np.mean([probability_of_improvement(x, y) for x, y in pairs]))
+            note = too_few(*(n for x, y in pairs for n in (len(x), len(y))))
+            lo = hi = float("nan")
+            if not note:
+                boot = np.mean([probability_of_improvement(*stratified_bootstrap([x, y], lambda s: s, seed=i))
+                                for i, (x, y) in enumerate(pairs)], axis=0)
+                lo, hi = percentile_interval(boot)
+            rows.append({"reference": reference, "baseline": algo, "tasks": len(tasks),
+                         "p_improvement": point, "ci_low": lo, "ci_high": hi, "interval": note})
     return pd.DataFrame(rows)

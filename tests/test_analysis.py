@@ -92,16 +92,83 @@ def test_iqm_and_probability_of_improvement():
 def test_bootstrap_interval_covers_and_narrows():
     rng = np.random.default_rng(1)
     x = rng.normal(5.0, 1.0, 200)
-    lo, hi = stats.stratified_bootstrap_ci([x], lambda s: s[0].mean())
+    lo, hi = stats.stratified_bootstrap_ci([x], lambda s: s[0].mean(-1))
     assert lo < x.mean() < hi and hi - lo < 0.5
-    const = stats.stratified_bootstrap_ci([np.full(5, 2.0)], lambda s: s[0].mean())
+    const = stats.stratified_bootstrap_ci([np.full(5, 2.0)], lambda s: s[0].mean(-1))
     assert const == (2.0, 2.0)
 
 
+# Produced once by rliable 1.2.0 itself (arch 7.2.0, scipy 1.17.1, numpy 2.2.6, pandas 2.3.3, in a
+# throwaway venv: rliable cannot be imported beside pandas 3): rly.get_interval_estimates with
+# reps=50000 of metrics.aggregate_mean, metrics.aggregate_iqm and metrics.probability_of_improvement
+# on these 10-run x 3-task score matrices.
+RLIABLE_A = [[0.661, 0.392, 0.75], [0.788, 0.21, 0.34], [0.626, 0.537, 0.597], [0.429, 0.776, 0.756],
+             [0.613, 0.825, 0.694], [0.428, 0.674, 0.408], [0.776, 0.59, 0.563], [0.464, 0.845, 0.569],
+             [0.514, 0.53, 0.706], [0.673, 0.683, 0.686]]
+RLIABLE_B = [[1.142, 0.378, 0.346], [0.256, 0.685, 0.839], [0.466, 0.248, 0.253], [0.695, 0.723, 0.663],
+             [0.3, 0.57, 0.535], [0.566, 0.761, 0.567], [0.704, 0.52, 0.587], [0.689, 0.063, 0.404],
+             [0.359, 0.308, 0.417], [0.948, 0.24, 0.79]]
+RLIABLE = {"A": {"mean": 0.6034333333333334, "iqm": 0.61975, "mean_ci": (0.5471666666666667, 0.6566666666666666),
+                 "iqm_ci": (0.551125, 0.6785640625)},
+           "B": {"mean": 0.5340666666666667, "iqm": 0.5279375, "mean_ci": (0.45293333333333335, 0.6155341666666667),
+                 "iqm_ci": (0.4235609375, 0.6247499999999999)},
+           "poi": 0.6, "poi_ci": (0.4466666666666667, 0.7466666666666667)}
+
+
+def test_aggregates_match_rliable():
+    for name, matrix in (("A", RLIABLE_A), ("B", RLIABLE_B)):
+        groups = [np.array(col) for col in np.array(matrix).T]
+        want = RLIABLE[name]
+        assert stats.mean_of_task_means([g[None] for g in groups])[0] == pytest.approx(want["mean"], abs=1e-12)
+        assert stats.iqm(np.concatenate(groups)) == pytest.approx(want["iqm"], abs=1e-12)
+        # the intervals come from another random stream: equal to Monte Carlo error
+        assert stats.stratified_bootstrap_ci(groups, stats.mean_of_task_means) == pytest.approx(want["mean_ci"], abs=3e-3)
+        assert stats.stratified_bootstrap_ci(groups, stats.pooled_iqm) == pytest.approx(want["iqm_ci"], abs=5e-3)
+    finals = pd.DataFrame([{"algo": algo, "env": f"T{t}", "seed": i, "final_return": v}
+                           for algo, m in (("mave", RLIABLE_A), ("sac", RLIABLE_B))
+                           for i, row in enumerate(m) for t, v in enumerate(row)])
+    table = stats.improvement_table(finals).set_index("baseline")
+    assert table.loc["sac", "p_improvement"] == pytest.approx(RLIABLE["poi"], abs=1e-12)
+    assert (table.loc["sac", "ci_low"], table.loc["sac", "ci_high"]) == pytest.approx(RLIABLE["poi_ci"], abs=5e-3)
+
+
+def test_aggregate_is_the_mean_of_task_means_over_common_tasks_with_fixed_references():
+    refs = pd.DataFrame({"random": [0.0, 0.0, 0.0], "reference": [1.0, 1.0, 1.0],
+                         "reference_name": ["r", "r", "r"]}, index=pd.Index(["A", "B", "C"], name="env"))
+    rows = [("x", "A", 0.0)] * 10 + [("x", "B", 1.0)] * 3 + [("y", "A", 0.5)] * 5 + [("y", "B", 0.5)] * 5 \
+        + [("x", "C", 7.0)] * 5  # only x ran C: it cannot enter a shared aggregate
+    finals = pd.DataFrame(rows, columns=["algo", "env", "final_return"]).assign(seed=range(len(rows)))
+    table, tasks = stats.aggregate_table(finals, refs)
+    table = table.set_index("algo")
+    assert tasks == ["A", "B"]
+    assert table.loc["x", "mean"] == pytest.approx(0.5)  # rliable's 0.5; pooling would give 3/13
+    assert table.loc["x", "interval"].startswith("blank: 3 runs") and np.isnan(table.loc["x", "mean_ci"][0])
+    assert table.loc["y", "interval"] == "" and table.loc["y", "mean_ci"] == pytest.approx((0.5, 0.5))
+    # y's number does not move when another algorithm joins the folder
+    alone, _ = stats.aggregate_table(finals[finals["algo"] == "y"], refs)
+    assert alone.set_index("algo").loc["y", "mean"] == table.loc["y", "mean"]
+
+
+def test_reference_scores_file_covers_the_paper_tasks():
+    refs = stats.reference_scores()
+    assert set(figures.TASKS) <= set(refs.index)
+    assert (refs["reference"] > refs["random"]).all() and refs["reference_name"].str.len().gt(0).all()
+
+
+def test_summary_counts_complete_runs_gives_last_steps_and_blanks_small_samples():
+    finals = pd.DataFrame({"algo": "sac", "env": "E", "seed": [0, 1, 2], "final_return": [1.0, 2.0, 3.0],
+                           "last_step": [1000, 1000, 900]})
+    row = stats.summary_table(finals).iloc[0]
+    assert row["runs"] == 3 and row["last_steps"] == "900-1000"
+    assert np.isnan(row["mean_ci_low"]) and row["interval"] == "blank: 3 runs (< 5)"
+
+
 def test_normalised_scores_per_task():
-    finals = pd.DataFrame({"env": ["A", "A", "B", "B"], "algo": ["x", "y", "x", "y"],
-                           "final_return": [0.0, 10.0, 100.0, 300.0]})
-    assert stats.normalised(finals)["score"].tolist() == [0.0, 1.0, 0.0, 1.0]
+    refs = pd.DataFrame({"random": [0.0, 100.0], "reference": [10.0, 300.0], "reference_name": ["r", "r"]},
+                        index=pd.Index(["A", "B"], name="env"))
+    finals = pd.DataFrame({"env": ["A", "A", "B", "B", "C"], "algo": ["x", "y", "x", "y", "x"],
+                           "final_return": [0.0, 10.0, 100.0, 200.0, 5.0]})
+    assert stats.normalised(finals, refs)["score"].tolist() == [0.0, 1.0, 0.0, 0.5]  # C has no reference
 
 
 def synthetic_results(root):

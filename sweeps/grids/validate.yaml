@@ -9,9 +9,10 @@ pairs:
   - [sac, sac-ref]       # Figure 2's SAC (Appendix F policy, Table 1) against SAC as published
   - [mave-lin, sac]      # MAVE (k = t/T1) against the SAC it is built on
 # Final return a run must exceed to count as learning, fixed before the runs (2026-12-15), from
-# returns measured on this machine: a uniform-random policy gets about 25 on Hopper-v5 and
-# -270 on HalfCheetah-v5 (20 episodes each); agents at 10k steps, which have not learned to move, get about 200 on
-# Hopper (standing, ~90-step episodes) and -170 to -15 on HalfCheetah. A pair whose runs are all
+# returns measured on this machine: a uniform-random policy gets about 18 on Hopper-v5 and
+# -282 on HalfCheetah-v5 (analysis/reference_scores.csv); agents at 10k steps, which have not
+# learned to move, get about 200 on Hopper (standing, ~90-step episodes) and -170 to -15 on
+# HalfCheetah. A pair whose runs are all
 # below the threshold is "did not learn", never "indistinguishable".
 learning_threshold:
   Hopper-v5: 300

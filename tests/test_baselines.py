@@ -31,9 +31,11 @@ def test_gaussian_kl_against_a_monte_carlo_estimate():
     assert gaussian_kl(mp, sp, mp, sp).abs().item() < 1e-7
 
 
-def test_brac_actor_loss_is_sac_plus_the_kl_term():
+@pytest.mark.parametrize("variant", ["policy", "value"])
+def test_brac_actor_loss_is_sac_plus_the_kl_term(variant):
+    """In both variants: BRAC-v as published keeps the policy penalty beside its value penalty."""
     torch.manual_seed(0)
-    brac = BRAC(Config(hidden=16, alpha_d=0.1), OBS, ACT)
+    brac = BRAC(Config(hidden=16, alpha_d=0.1, brac_variant=variant), OBS, ACT)
     sac = SAC(Config(hidden=16), OBS, ACT)
     sac.actor.load_state_dict(brac.actor.state_dict())
     sac.critic.load_state_dict(brac.critic.state_dict())
@@ -102,26 +104,6 @@ def test_td3_delays_the_actor_and_the_targets():
     assert snapshots == [(True, True, True), (False, False, False)] * 2
     a, logp = td3.actor.sample(b.s)
     assert torch.equal(a, td3.actor.mode(b.s)) and torch.all(logp == 0) and a.abs().max() <= 1
-
-
-def test_brac_value_variant_penalises_actor_and_target():
-    """BRAC-v as published: the KL term is in the actor loss as well as in the critic target."""
-    torch.manual_seed(0)
-    brac = BRAC(Config(hidden=16, brac_variant="value", alpha_d=0.1), OBS, ACT)
-    sac = SAC(Config(hidden=16), OBS, ACT)
-    with torch.no_grad():
-        for p in brac.actor.parameters():
-            p.add_(0.1)
-    sac.actor.load_state_dict(brac.actor.state_dict())
-    sac.critic.load_state_dict(brac.critic.state_dict())
-    b = batch()
-    torch.manual_seed(5)
-    loss_brac = brac.policy_loss(b)
-    torch.manual_seed(5)
-    loss_sac = sac.policy_loss(b)
-    kl = brac.kl_to_old(b.s).mean()
-    assert kl.item() > 1e-3
-    assert torch.allclose(loss_brac - loss_sac, 0.1 * kl, atol=1e-6)
 
 
 def td3_ref(**changes):

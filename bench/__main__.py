@@ -18,6 +18,7 @@ from pathlib import Path
 from mave.envs import check_env_id
 from mave.errors import EnvError
 
+from . import sbx_ref
 from .evaluation import measure_eval
 from .loading import measure_loading
 from .report import PAIRS, SETS, render, write
@@ -50,16 +51,21 @@ def main(argv: list[str] | None = None) -> None:
     except EnvError as err:
         sys.exit(f"error: {err}")
     os.environ["OMP_NUM_THREADS"] = "1"  # inherited by the workers
-    pairs = []
+    pairs, skipped = [], []
     with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
         for env in tasks:
             for ours, reference, _, _ in PAIRS:
+                if reference == "sbx-sac" and not sbx_ref.available():
+                    skipped.append(f"{env}: {ours} against {reference}")
+                    print(f"{env}: SBX skipped (not installed; pip install -e '.[bench]')", flush=True)
+                    continue
                 print(f"{env}: {ours} against {reference} ...", flush=True)
                 runs = {ours: [], reference: []}
                 for r in range(args.repeats):  # alternate who goes first, so drift hits both alike
                     for algo in (ours, reference) if r % 2 == 0 else (reference, ours):
-                        runs[algo].append(pool.submit(measure, algo, env, args.warmup, args.steps,
-                                                       SETS.get(algo)).result()["sps"])
+                        job = ((sbx_ref.measure_sbx, env, args.warmup, args.steps) if algo == "sbx-sac"
+                               else (measure, algo, env, args.warmup, args.steps, SETS.get(algo)))
+                        runs[algo].append(pool.submit(*job).result()["sps"])
                 pairs.append(tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a]}
                                    for a in (ours, reference)))
                 print(f"  {runs[ours]} vs {runs[reference]} steps/s", flush=True)
@@ -69,7 +75,7 @@ def main(argv: list[str] | None = None) -> None:
             evals.append(pool.submit(measure_eval, env).result())
         print("loading the paper grid's CSVs ...", flush=True)
         loading = pool.submit(measure_loading).result()
-    text = render(pairs, evals, args, loading)
+    text = render(pairs, evals, args, loading, skipped)
     print(text)
     out = Path(args.out)
     write(out, text)

@@ -9,7 +9,7 @@ from importlib import metadata
 from pathlib import Path
 
 # (ours, reference, the least ours / reference in steps/s the project asks for, how it was put)
-PAIRS = [("sac", "sb3-sac", 1.4, ">= 1.4"), ("td3", "sb3-td3", 1.3, ">= 1.3"),
+PAIRS = [("sac", "sbx-sac", 1.0, ">= 1.0"), ("sac", "sb3-sac", 1.4, ">= 1.4"), ("td3", "sb3-td3", 1.3, ">= 1.3"),
          ("mave", "sac", 1 / 1.6, "time <= 1.6x"), ("mbpo", "sac", None, ""), ("mbpo-ref", "sac", None, "")]
 # SB3's SAC at Table 1's entropy settings, as the sac it is timed against (its preset is sac-ref's)
 SETS = {"sb3-sac": {"alpha_tuning": "fixed", "explore_noise": 0.2}}
@@ -32,7 +32,8 @@ def runs(m: dict) -> str:
     return f"{m['sps']:.1f}" + (f" ({', '.join(f'{x:.1f}' for x in each)})" if len(each) > 1 else "")
 
 
-def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dict | None = None) -> str:
+def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dict | None = None,
+           skipped: list[str] | None = None) -> str:
     lines = [START, "", f"Measured {datetime.date.today()} by `make bench` on: {machine()}.", "",
              f"Training throughput: {args.warmup} warm-up steps, then {args.steps} timed steps, one torch "
              f"thread, one run at a time; each algorithm of a row ran {args.repeats} times, alternating "
@@ -47,7 +48,11 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
                      f"| {ratio:.2f} | {asked} | {verdict} |")
         sps.setdefault((ours["env"], ours["algo"]), ours["sps"])
         sps.setdefault((ref["env"], ref["algo"]), ref["sps"])
-    lines += ["", "A ratio is ours / against in steps/s; mave's time per step is 1 / ratio times sac's.", "",
+    if skipped:
+        lines += ["", "Skipped, SBX not installed (`pip install -e '.[bench]'`): " + "; ".join(skipped) + "."]
+    lines += ["", "A ratio is ours / against in steps/s; mave's time per step is 1 / ratio times sac's. "
+              "sbx-sac is SBX's SAC at the same settings, timed over the second block of steps after "
+              "warm-up (XLA compiles during the first).", "",
               "Evaluation at the paper's settings: 10 deterministic rollouts, run to 1000 steps (early "
               "termination off), against a replay of the same actions from the same seeds timing "
               "`env.step` alone. `evaluate()` adds the 2 stochastic q_bias episodes and the model errors.",

@@ -82,3 +82,20 @@ def test_loading_line_and_the_synthetic_paper_grid(tmp_path):
     fast = render([], [], args, {"runs": 400, "rows": 2_400_000, "seconds": 3.2})
     slow = render([], [], args, {"runs": 400, "rows": 2_400_000, "seconds": 7.9})
     assert "3.2 s (asked < 5 s: met)" in fast and "7.9 s (asked < 5 s: **not met**)" in slow
+
+
+def test_sbx_pair_is_skipped_cleanly_without_the_extra(monkeypatch):
+    import importlib.util
+
+    from bench import sbx_ref
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name in ("sbx", "jax") else real(name, *a))
+    assert not sbx_ref.available()
+    text = render([], [], Namespace(warmup=5000, steps=1000, repeats=2), None, ["Hopper-v5: sac against sbx-sac"])
+    assert "Skipped, SBX not installed" in text and "Hopper-v5: sac against sbx-sac" in text
+
+
+def test_sbx_ratio_row():
+    pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 130.0}, {"algo": "sbx-sac", "env": "Hopper-v5", "sps": 125.0})]
+    text = render(pairs, [], Namespace(warmup=5000, steps=1000, repeats=2))
+    assert "| Hopper-v5 | sac | 130.0 | sbx-sac | 125.0 | 1.04 | >= 1.0 | met |" in text

@@ -26,6 +26,8 @@ from .load import load_runs
 from .report import markdown
 
 GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "validate.yaml"
+# the generated part of docs/VALIDATION.md; text outside the markers is hand-written and kept
+BEGIN, END = "<!-- validation:begin -->", "<!-- validation:end -->"
 REPS = 50_000
 
 
@@ -163,7 +165,7 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
     shown = ["env", "ours", "reference", "runs", "learned", "ours_final", "ref_final", "final_diff",
              "final_ci", "ours_auc", "ref_auc", "auc_diff", "auc_ci", "verdict"]
     text = "\n".join([
-        "# Validation: our implementations against outside references", "",
+        BEGIN, "",
         f"Made by `{command}` on a {platform.machine()} machine with 2 cores, two runs at a time, one "
         "torch thread a run (sweeps/grids/validate.yaml, sweeps/profiles/validate.yaml).",
         f"Versions (from the runs' config.json): {versions(results)}.", "",
@@ -182,8 +184,16 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
         markdown(table[shown], 1) if not table.empty else "(no pair has complete runs on both sides)", "",
         f"Runs found: {', '.join(f'{n} {s}' for s, n in sorted(states.items())) or 'none'}.", "",
         "## Per algorithm (complete runs)", "", markdown(stats.summary_table(finals), 1), "",
-        "## Runs per algorithm and task (all states)", "", markdown(counts), ""])
-    out.write_text(text)
+        "## Runs per algorithm and task (all states)", "", markdown(counts), "", END])
+    old = out.read_text() if out.exists() else ""
+    if BEGIN in old and END in old:
+        head, rest = old.split(BEGIN, 1)
+        whole = head + text + rest.split(END, 1)[1]
+    else:
+        whole = "# Validation: our implementations against outside references\n\n" + text + "\n"
+    tmp = out.with_suffix(".tmp")
+    tmp.write_text(whole)
+    tmp.replace(out)
     return text
 
 

@@ -391,3 +391,14 @@ def test_figures_from_a_validation_record_draw_each_task_without_torch(tmp_path)
     assert res.returncode == 0, res.stderr
     drawn = sorted(p.name for p in (tmp_path / "figs" / "validate").glob("*.png"))
     assert drawn == ["validate-HalfCheetah-v5.png", "validate-Hopper-v5.png"]
+
+
+def test_validation_keeps_the_hand_written_text_around_its_section(tmp_path):
+    from analysis.validation import BEGIN, END, write
+    validation_runs(tmp_path, ("sac-ref", "sb3-sac"), [900.0, 1000.0, 1100.0], [900.0, 1000.0, 1100.0])
+    doc = tmp_path / "VALIDATION.md"
+    doc.write_text(f"# V\n\nintro\n\n{BEGIN}\nold table\n{END}\n\n## What the verdicts mean\nkept\n")
+    write(tmp_path, doc, "make validate")
+    text = doc.read_text()
+    assert "old table" not in text and "intro" in text and "## What the verdicts mean\nkept" in text
+    assert text.count(BEGIN) == 1 and "indistinguishable" in text

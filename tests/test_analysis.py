@@ -402,3 +402,26 @@ def test_validation_keeps_the_hand_written_text_around_its_section(tmp_path):
     text = doc.read_text()
     assert "old table" not in text and "intro" in text and "## What the verdicts mean\nkept" in text
     assert text.count(BEGIN) == 1 and "indistinguishable" in text
+
+
+def test_panel_layout_flags_unfinished_runs_and_draws_no_band_from_one_seed():
+    import matplotlib.pyplot as plt
+    df = pd.DataFrame({"algo": "sac", "env": "Hopper-v5", "seed": [0, 0, 0, 1, 1],
+                       "step": [0, 500_000, 1_000_000, 0, 500_000], "return_mean": [0.0, 5.0, 9.0, 1.0, 6.0],
+                       "status": ["complete"] * 3 + ["running"] * 2, "t1": np.nan})
+    fig, ax = plt.subplots()
+    handles = figures.draw_panel(ax, df, "Hopper-v5", ["sac"])
+    assert [label for _, label in handles] == ["SAC (n=2, 1 unfinished)"]
+    markers = [line for line in ax.get_lines() if line.get_marker() == "x"]
+    assert len(markers) == 1 and list(markers[0].get_xdata()) == [500_000]  # where the unfinished run got to
+    band = ax.collections[0].get_paths()[0].vertices
+    assert band[:, 0].max() <= 500_000  # the last step has one seed: no band there
+    assert [figures.step_label(x) for x in (0, 500, 20_000, 500_000, 1_000_000)] == ["0", "500", "20k", "0.5M", "1M"]
+    plt.close(fig)
+
+
+def test_panels_only_for_tasks_with_runs_except_in_the_paper_profile():
+    df = pd.DataFrame({"algo": ["sac", "td3"], "env": ["Hopper-v5", "Ant-v5"]})
+    assert figures.panel_tasks(df, ["sac"]) == ["Hopper-v5"]
+    assert figures.panel_tasks(df, ["sac", "td3"]) == ["Ant-v5", "Hopper-v5"]
+    assert figures.panel_tasks(df, ["sac"], "paper") == figures.TASKS

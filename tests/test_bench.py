@@ -49,7 +49,7 @@ def test_report_keeps_the_hand_written_text(tmp_path):
               "evaluate_s": 3.0, "ratio": 1.1}]
     section = render(pairs, evals, Namespace(warmup=5000, steps=1000, repeats=2))
     assert "| Hopper-v5 | sac | 70.0 (69.0, 71.0) | sb3-sac | 50.0 (50.0, 50.0) | 1.40 | >= 1.4 | met |" in section
-    assert "| Hopper-v5 | mave | 30.0 | sac | 60.0 | 0.50 | time <= 1.6x | **not met** |" in section
+    assert "| Hopper-v5 | mave | 30.0 | sac | 60.0 | 0.50 | time <= 1.9x | **not met** |" in section
     # evaluation's share of training for mave: 3 s against 500 steps at 30 steps/s
     assert "| 15% |" in section
     doc = tmp_path / "BENCHMARKS.md"

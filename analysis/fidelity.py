@@ -6,7 +6,6 @@ fidelity.yaml). Only complete runs (with DONE) count; the others are listed as u
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import re
@@ -16,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from . import figures, stats
-from .load import load_runs
+from .load import load_runs, run_versions
 from .report import markdown
 from .validation import difference_ci
 
@@ -161,17 +160,6 @@ def section(results: Path, command: str) -> str:
         text += ["Unfinished runs, left out: " + "; ".join(unfinished), ""]
     text += [END]
     return "\n".join(text)
-
-
-def run_versions(results: Path) -> dict:
-    """The package versions a run recorded in its config.json (runlog.write_config): those of the
-    machine that trained, which need not be the one drawing."""
-    for path in sorted(Path(results).rglob("config.json")):
-        try:
-            return json.loads(path.read_text()).get("versions") or {}
-        except (OSError, ValueError):
-            continue
-    return {}
 
 
 def write(results: Path, doc: Path, figures_out: Path, command: str) -> None:

@@ -120,6 +120,17 @@ def run_config(folder: Path) -> dict:
         return {}
 
 
+def run_versions(results: Path) -> dict:
+    """The package versions a run recorded in its config.json (runlog.write_config): those of the
+    machine that trained, which need not be the one drawing; the first run's that has them."""
+    for path in sorted(Path(results).rglob("config.json")):
+        try:
+            return json.loads(path.read_text()).get("versions") or {}
+        except (OSError, ValueError):
+            continue
+    return {}
+
+
 def profiles_present(results: Path) -> list[str]:
     """The profiles of the runs below `results`, as `run_identity` reads them."""
     found = {run_identity(p, results) for p in Path(results).rglob("eval.csv")}

@@ -22,7 +22,7 @@ import pandas as pd
 import yaml
 
 from . import stats
-from .load import load_runs
+from .load import load_runs, run_versions
 from .report import markdown
 
 GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "validate.yaml"
@@ -39,11 +39,7 @@ def read_grid(path: Path = GRID) -> tuple[list[tuple[str, str]], dict[str, float
 
 def difference_ci(x: np.ndarray, y: np.ndarray, reps: int = REPS, seed: int = 0) -> tuple[float, float]:
     """95% percentile bootstrap interval of mean(x) - mean(y), each side resampled on its own."""
-    rng = np.random.default_rng(seed)
-    bx = x[rng.integers(0, len(x), (reps, len(x)))].mean(1)
-    by = y[rng.integers(0, len(y), (reps, len(y)))].mean(1)
-    lo, hi = np.percentile(bx - by, [2.5, 97.5])
-    return float(lo), float(hi)
+    return stats.stratified_bootstrap_ci([x, y], lambda s: s[0].mean(-1) - s[1].mean(-1), reps, seed)
 
 
 def curve_area(df: pd.DataFrame) -> pd.DataFrame:
@@ -139,19 +135,6 @@ def copy_record(results: Path, dest: Path, profile: str = "validate") -> int:
     return n
 
 
-def versions(results: Path) -> str:
-    """Package versions and git commit of the runs, from their config.json (one line per set)."""
-    import json
-    seen = set()
-    for cfg in Path(results).rglob("config.json"):
-        try:
-            data = json.loads(cfg.read_text())
-        except ValueError:
-            continue
-        seen.add(", ".join(f"{k} {v}" for k, v in sorted(data.get("versions", {}).items())))
-    return "; ".join(sorted(seen)) or "unknown"
-
-
 def write(results: Path, out: Path, command: str, figures_dir: Path | None = None) -> str:
     pairs, thresholds = read_grid()
     df = load_runs(results, "validate")
@@ -168,7 +151,8 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
         BEGIN, "",
         f"Made by `{command}` on a {platform.machine()} machine with 2 cores, two runs at a time, one "
         "torch thread a run (sweeps/grids/validate.yaml, sweeps/profiles/validate.yaml).",
-        f"Versions (from the runs' config.json): {versions(results)}.", "",
+        "Versions (from the runs' config.json): "
+        + (", ".join(f"{k} {v}" for k, v in sorted(run_versions(results).items())) or "not recorded") + ".", "",
         "Each pair is run at 30k steps on Hopper-v5 and HalfCheetah-v5. `sac-ref` and `sb3-sac` are one "
         "algorithm (squashed policy, alpha tuned toward -|A|, no added noise), as are `td3-ref` and "
         "`sb3-td3` (target actor at tau 0.005, noise 0.1); `sac` against `sac-ref` measures what the "

@@ -196,7 +196,8 @@ def save(fig, out: Path, name: str) -> list[Path]:
 def band_words(df: pd.DataFrame, smooth: int) -> str:
     """What a curve and its band are, for a title."""
     seeds = df.groupby(["algo", "env"])["seed"].nunique()
-    n = f"{seeds.min()}" if len(seeds) and seeds.min() == seeds.max() else (f"{seeds.min()}-{seeds.max()}" if len(seeds) else "0")
+    lo, hi = (seeds.min(), seeds.max()) if len(seeds) else (0, 0)
+    n = f"{lo}" if lo == hi else f"{lo}-{hi}"
     words = f"mean ± 1 sd over n = {n} seeds (no band where fewer than 2 reached a step)"
     return words + (f"; moving average over {smooth} evaluations per seed" if smooth > 1 else "")
 

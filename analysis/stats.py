@@ -145,7 +145,7 @@ def aggregate_table(finals: pd.DataFrame, refs: pd.DataFrame | None = None) -> t
         groups = [t["score"].to_numpy() for _, t in g.groupby("env", sort=True)]
         note = too_few(*(len(x) for x in groups))
         row = {"algo": algo, "tasks": len(groups), "runs": len(g),
-               "mean": float(mean_of_task_means([x[None] for x in groups])[0]),
+               "mean": float(np.mean([x.mean() for x in groups])),  # the mean of per-task means
                "mean_ci": (float("nan"), float("nan")), "iqm": iqm(np.concatenate(groups)),
                "iqm_ci": (float("nan"), float("nan")), "interval": note}
         if not note:

@@ -90,7 +90,7 @@ def seed_band(runs: pd.DataFrame, value: str = "return_mean") -> pd.DataFrame:
         curves.append(np.interp(grid, r["step"], r[value], left=np.nan, right=np.nan))
     m = np.vstack(curves)
     n = (~np.isnan(m)).sum(0)
-    with warnings.catch_warnings():  # all-NaN columns cannot occur: every step is some seed's
+    with warnings.catch_warnings():  # nanstd warns where one seed leaves no degree of freedom
         warnings.simplefilter("ignore", RuntimeWarning)
         mean = np.nanmean(m, 0)
         sd = np.where(n > 1, np.nanstd(m, 0, ddof=1), np.nan)

@@ -11,12 +11,13 @@ import copy
 
 import numpy as np
 import torch
+from torch.func import functional_call, grad_and_value
 
 from . import losses
 from .buffer import Batch, ReplayBuffer
 from .config import Config, target_entropy
 from .nets import GaussianPolicy, RewardModel, Temperature, TransitionModel, TwinCritic
-from .optim import adam
+from .optim import adam, adam_step_, init_adam_state, params_of
 from .terminals import alive_rule
 
 
@@ -25,6 +26,14 @@ def step(optimizer: torch.optim.Optimizer, loss: torch.Tensor) -> None:
     optimizer.zero_grad(set_to_none=True)
     loss.backward()
     optimizer.step()
+
+
+class Nets(torch.nn.ModuleDict):
+    """An agent's nets under one root; calling it calls fn(*args), with whatever parameters
+    torch.func.functional_call has swapped in."""
+
+    def forward(self, fn, *args):
+        return fn(*args)
 
 
 class ActorCritic:
@@ -52,15 +61,10 @@ class ActorCritic:
             self.temperature_opt = adam(self.temperature.parameters(), cfg.lr_actor)
             self.target_entropy = target_entropy(cfg, act_dim)
         self.updates = 0
-        # the losses, compiled when `compile` asks; the optimiser steps stay eager (and fused)
+        # compile: the whole iteration as one torch.compile'd function (`update`)
         self.compiled = cfg.compile != "off"
         self.k_input = torch.zeros((), device=self.device)
-        self.critic_objective = self.maybe_compile(self.critic_update_loss)
-        self.actor_objective = self.maybe_compile(self.policy_loss)
-
-    def maybe_compile(self, fn):
-        """torch.compile(fn) in `compile`'s mode ("reduce-overhead" captures CUDA graphs), or fn."""
-        return torch.compile(fn, mode=self.cfg.compile, dynamic=False) if self.compiled else fn
+        self.compiled_iteration = None
 
     def make_actor(self) -> torch.nn.Module:
         return GaussianPolicy(self.obs_dim, self.act_dim, self.cfg.hidden,
@@ -112,24 +116,73 @@ class ActorCritic:
     # one iteration --------------------------------------------------------------------------
     def update(self, batch: Batch, k: float) -> dict[str, torch.Tensor]:
         """Algorithm 1 lines 10-14; returns detached losses (no host sync)."""
+        actor_due, targets_due = self.actor_due(), self.targets_due()
         if self.compiled:
+            iteration = self.compiled_iteration or self.compile_iteration()
             k = self.k_input.fill_(k)  # a device scalar: a float argument would recompile each step
             torch.compiler.cudagraph_mark_step_begin()  # one iteration: CUDA graphs may reuse memory
-        loss_c = self.critic_objective(batch, k)
-        step(self.critic_opt, loss_c)
-        out = {"critic_loss": loss_c}
-        if self.actor_due():
-            loss_a = self.actor_objective(batch)
-            step(self.actor_opt, loss_a)
-            out["actor_loss"] = loss_a
-            if self.temperature is not None:
-                out["alpha_loss"] = self.update_temperature(batch)
-        out.update(self.update_model(batch))
-        if self.targets_due():
-            self.update_targets()
+            with torch.no_grad():  # torch.func takes the gradients inside; nothing outside needs them
+                out = iteration(batch, k, actor_due, targets_due)
+        else:
+            out = self.iteration(batch, k, actor_due, targets_due)
         self.updates += 1
         # detached copies: a CUDA graph's outputs are overwritten by its next replay
         return {name: loss.detach().clone() if self.compiled else loss.detach() for name, loss in out.items()}
+
+    def iteration(self, batch: Batch, k, actor_due: bool, targets_due: bool) -> dict[str, torch.Tensor]:
+        """Critic (line 10), actor (line 11), alpha when learned, model (lines 12-13), targets (line 14)."""
+        out = {"critic_loss": self.descend("critic_opt", self.critic_update_loss, batch, k)}
+        if actor_due:
+            out["actor_loss"] = self.descend("actor_opt", self.policy_loss, batch)
+            if self.temperature is not None:
+                out["alpha_loss"] = self.descend("temperature_opt", self.temperature_objective, batch)
+        out.update(self.update_model(batch))
+        if targets_due:
+            self.update_targets()
+        return out
+
+    def descend(self, opt_name: str, objective, *args):
+        """One Adam step of optimizer `opt_name` on objective(*args), whose loss is its output or
+        that output's first element; returns the output.
+
+        Eager: backward and the fused kernel. Compiled: torch.func's gradient of the same objective
+        and Adam written out (`adam_step_`), so torch.compile sees the step whole.
+        """
+        optimizer = getattr(self, opt_name)
+        if not self.compiled:
+            out = objective(*args)
+            step(optimizer, out[0] if isinstance(out, tuple) else out)
+            return out
+        names = self.param_names[opt_name]
+
+        def loss_and_output(params):
+            out = functional_call(self.nets, params, (objective, *args))
+            return (out[0] if isinstance(out, tuple) else out), out
+        grads, (_, out) = grad_and_value(loss_and_output, has_aux=True)(dict(zip(names, params_of(optimizer))))
+        adam_step_(optimizer, [grads[name] for name in names], self.adam_scratch[opt_name])
+        return out
+
+    def compile_iteration(self):
+        """`iteration` compiled whole, after giving every optimiser its state and every parameter a
+        name under one root module (what torch.func.functional_call swaps)."""
+        mods = self.modules()
+        self.nets = Nets({n: m for n, m in mods.items() if isinstance(m, torch.nn.Module)})
+        name_of = {p: n for n, p in self.nets.named_parameters()}
+        self.param_names, self.adam_scratch = {}, {}
+        for n, opt in mods.items():
+            if isinstance(opt, torch.optim.Optimizer):
+                init_adam_state(opt)
+                self.param_names[n] = [name_of[p] for p in params_of(opt)]
+                self.adam_scratch[n] = torch.zeros(2, device=self.device)
+        # fallback_random: the compiled update draws eager's random numbers, so it computes what eager
+        # computes (tests/test_speed.py); cpp_wrapper: the kernels are called from C++, not Python
+        options = {**torch._inductor.list_mode_options(self.cfg.compile), "fallback_random": True,
+                   "cpp_wrapper": self.device.type == "cpu"}
+        # dynamo keeps one cache per function, shared by every agent of the process, and falls back to
+        # eager past 8 entries; an agent is one run, so a new one starts the cache afresh
+        torch.compiler.reset()
+        self.compiled_iteration = torch.compile(self.iteration, fullgraph=True, dynamic=False, options=options)
+        return self.compiled_iteration
 
     def critic_update_loss(self, batch: Batch, k) -> torch.Tensor:
         """Eq. (12)'s loss from the algorithm's critic terms."""
@@ -144,13 +197,11 @@ class ActorCritic:
         """alpha now, as a number (q_bias's soft return); 0 for an agent whose critic is not soft."""
         return float(self.alpha) if self.soft else 0.0
 
-    def update_temperature(self, batch: Batch) -> torch.Tensor:
-        """One Adam step on log alpha, at fresh samples of the just-updated policy."""
+    def temperature_objective(self, batch: Batch) -> torch.Tensor:
+        """J(alpha) at fresh samples of the just-updated policy."""
         with torch.no_grad():
             logp = self.actor.sample(batch.s)[1]
-        loss = losses.temperature_loss(self.temperature.log_alpha, logp, self.target_entropy)
-        step(self.temperature_opt, loss)
-        return loss
+        return losses.temperature_loss(self.temperature.log_alpha, logp, self.target_entropy)
 
     def actor_due(self) -> bool:
         return True
@@ -222,7 +273,6 @@ class MAVE(ActorCritic):
         self.reward = RewardModel(obs_dim, act_dim, cfg.hidden).to(self.device)
         self.model_opt = adam(list(self.transition.parameters()) + list(self.reward.parameters()),
                               cfg.lr_dynamics)
-        self.model_objective = self.maybe_compile(self.model_losses)
         # the task's termination rule for s'_p, or None: the buffer's flag (DESIGN 6.6)
         self.alive = alive_rule(cfg.env) if cfg.model_terminal == "rule" else None
 
@@ -290,8 +340,7 @@ class MAVE(ActorCritic):
 
     def update_model(self, batch: Batch) -> dict[str, torch.Tensor]:
         """Eq. (9) and (11): one Adam step on the transition and reward nets."""
-        total, loss_p, loss_r = self.model_objective(batch)
-        step(self.model_opt, total)
+        _, loss_p, loss_r = self.descend("model_opt", self.model_losses, batch)
         return {"transition_loss": loss_p, "reward_loss": loss_r}
 
     @torch.no_grad()

@@ -11,7 +11,7 @@ from baselines.td3 import DeterministicPolicy
 from mave.buffer import Batch
 from mave.config import Config
 from mave.nets import BatchedLinear, GaussianPolicy
-from mave.optim import adam
+from mave.optim import adam, adam_step_, init_adam_state
 
 OBS, ACT = 5, 2
 
@@ -28,6 +28,10 @@ def train(agent, data, device="cpu"):
     outs = [agent.update(Batch(*(x.to(device) for x in b)), 0.3 + 0.1 * i) for i, b in enumerate(data)]
     params = [p.detach().cpu().clone() for m in agent.modules().values() if isinstance(m, torch.nn.Module)
               for p in m.parameters()]
+    # and the optimisers' moments, in parameter order
+    params += [m.state[p][key].detach().cpu().clone() for m in agent.modules().values()
+               if isinstance(m, torch.optim.Optimizer) for g in m.param_groups for p in g["params"]
+               if p in m.state for key in ("exp_avg", "exp_avg_sq")]
     return [{k: float(v) for k, v in o.items()} for o in outs], params
 
 
@@ -44,6 +48,31 @@ def test_fused_adam_takes_the_plain_adam_step():
             opt.step()
     assert not torch.equal(w_plain, torch.randn(8, 4))
     assert torch.allclose(w, w_plain, atol=1e-6)
+
+
+def test_written_out_adam_takes_torchs_adam_step():
+    """adam_step_ (the compiled update's optimiser) against torch's fused Adam, from the same state."""
+    torch.manual_seed(0)
+    ws = [torch.nn.Parameter(torch.randn(8, 4)), torch.nn.Parameter(torch.randn(4))]
+    ws_out = [torch.nn.Parameter(w.detach().clone()) for w in ws]
+    fused, written = adam(ws, 1e-2), adam(ws_out, 1e-2)
+    init_adam_state(written)
+    scratch = torch.zeros(2)
+    x = torch.randn(16, 8)
+    start = [w.detach().clone() for w in ws]
+    for _ in range(5):
+        fused.zero_grad()
+        (x @ ws[0] + ws[1]).pow(2).mean().backward()
+        fused.step()
+        grads = torch.autograd.grad((x @ ws_out[0] + ws_out[1]).pow(2).mean(), ws_out)
+        adam_step_(written, list(grads), scratch)
+    for w, w_out, w0 in zip(ws, ws_out, start):
+        assert not torch.allclose(w, w0, atol=1e-3)  # they moved
+        assert torch.allclose(w, w_out, atol=1e-6)
+    # the same state, so eager Adam can continue a compiled run from its checkpoint
+    for w, w_out in zip(ws, ws_out):
+        for key in ("step", "exp_avg", "exp_avg_sq"):
+            assert torch.allclose(fused.state[w][key], written.state[w_out][key], atol=1e-6), key
 
 
 def test_first_layer_on_a_shared_input_matches_matmul_broadcast():
@@ -120,23 +149,37 @@ def test_live_sampler_follows_the_optimiser_and_takes_one_state():
         np.testing.assert_allclose(after, agent.actor.mode(torch.as_tensor(s)[None])[0].numpy(), atol=1e-5)
 
 
+COMPILED = {"sac": {}, "td3": {}, "mave": {}, "sac-ref": {"agent": "sac", "policy": "squashed", "alpha_tuning": "auto"},
+            "brac-v": {"agent": "brac", "brac_variant": "value"}}
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", ["mave", "td3"])
-def test_compiled_update_gives_the_eager_numbers(algo):
-    """torch.compile (about half a minute on CPU) against eager, three updates from one state."""
-    import torch._inductor.config as inductor_config
+@pytest.mark.parametrize("name", list(COMPILED))
+def test_compiled_update_gives_the_eager_numbers(name):
+    """The whole update compiled (about half a minute on CPU) against eager: 20 updates from one
+    state on the same batches give the same losses and parameters (optimiser state included)."""
+    settings = {"agent": name, **COMPILED[name]}
     runs = {}
-    with inductor_config.patch(fallback_random=True):  # compiled code draws eager's random stream
-        for mode in ("off", "default"):
-            torch.manual_seed(0)
-            runs[mode] = train(AGENTS[algo](Config(agent=algo, hidden=32, compile=mode), OBS, ACT), batches())
+    for mode in ("off", "default"):
+        torch.manual_seed(0)
+        agent = AGENTS[settings["agent"]](Config(hidden=32, compile=mode, **settings), OBS, ACT)
+        runs[mode] = train(agent, batches(20))
+        if mode == "default":
+            assert agent.compiled_iteration is not None
     (eager_out, eager_params), (comp_out, comp_params) = runs["off"], runs["default"]
+    assert any("actor_loss" in out for out in eager_out)
     for e, c in zip(eager_out, comp_out):
         assert e.keys() == c.keys()
-        for name in e:
-            assert c[name] == pytest.approx(e[name], rel=1e-5, abs=1e-6), name
+        for key in e:
+            assert c[key] == pytest.approx(e[key], rel=1e-4, abs=1e-5), key
+    assert len(eager_params) == len(comp_params)
+    # Adam moves a parameter by about lr (3e-4) whatever its gradient's size, so float rounding in a
+    # near-zero gradient can move it by up to that; a third of one step is the tolerance
     for e, c in zip(eager_params, comp_params):
-        assert torch.allclose(e, c, atol=1e-5)
+        assert torch.allclose(e, c, rtol=1e-4, atol=1e-4)
+    torch.manual_seed(0)
+    start = train(AGENTS[settings["agent"]](Config(hidden=32, **settings), OBS, ACT), [])[1]
+    assert any(not torch.allclose(e, s) for e, s in zip(eager_params, start))  # it trained
 
 
 cuda = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device")

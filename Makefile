@@ -99,4 +99,4 @@ run: install
 # steps/s against Stable-Baselines3 and the cost of evaluation, into docs/BENCHMARKS.md
 BENCH_TASKS ?= Hopper-v5,Humanoid-v5
 bench: install
-	$(PY) -m bench --tasks "$(BENCH_TASKS)"
+	$(PY) -m bench --tasks "$(BENCH_TASKS)" $(if $(BENCH_ALGOS),--algos "$(BENCH_ALGOS)")

@@ -21,7 +21,7 @@ from mave.errors import EnvError
 from . import sbx_ref
 from .evaluation import measure_eval
 from .loading import measure_loading
-from .report import PAIRS, SETS, render, write
+from .report import PAIRS, render, what_runs, write
 from .throughput import measure
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -36,6 +36,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--steps", type=int, default=500, help="timed steps after warm-up")
     p.add_argument("--repeats", type=int, default=2, help="runs of each algorithm per pair, "
                    "alternating which goes first (2: ours, theirs, theirs, ours)")
+    p.add_argument("--algos", default="", help="only the rows whose 'ours' is one of these (comma-separated; "
+                   "default all: " + ",".join(dict.fromkeys(p[0] for p in PAIRS)) + ")")
     p.add_argument("--out", default=str(ROOT / "docs" / "BENCHMARKS.md"))
     args = p.parse_args(argv)
     if args.steps <= 0 or args.warmup < 0 or args.warmup % args.steps:
@@ -44,6 +46,10 @@ def main(argv: list[str] | None = None) -> None:
     if args.repeats < 1:
         sys.exit("error: --repeats must be at least 1")
     tasks = [t for t in args.tasks.split(",") if t]
+    args.algos = [a for a in args.algos.split(",") if a]
+    unknown = sorted(set(args.algos) - {p[0] for p in PAIRS})
+    if unknown:
+        sys.exit(f"error: --algos: no bench row for {', '.join(unknown)}")
     eval_tasks = [t for t in args.eval_tasks.split(",") if t]
     try:
         for env in tasks + eval_tasks:
@@ -55,6 +61,8 @@ def main(argv: list[str] | None = None) -> None:
     with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
         for env in tasks:
             for ours, reference, _, _ in PAIRS:
+                if args.algos and ours not in args.algos:
+                    continue
                 if reference == "sbx-sac" and not sbx_ref.available():
                     skipped.append(f"{env}: {ours} against {reference}")
                     print(f"{env}: SBX skipped (not installed; pip install -e '.[bench]')", flush=True)
@@ -63,8 +71,9 @@ def main(argv: list[str] | None = None) -> None:
                 runs = {ours: [], reference: []}
                 for r in range(args.repeats):  # alternate who goes first, so drift hits both alike
                     for algo in (ours, reference) if r % 2 == 0 else (reference, ours):
+                        name, sets = what_runs(algo)
                         job = ((sbx_ref.measure_sbx, env, args.warmup, args.steps) if algo == "sbx-sac"
-                               else (measure, algo, env, args.warmup, args.steps, SETS.get(algo)))
+                               else (measure, name, env, args.warmup, args.steps, sets))
                         runs[algo].append(pool.submit(*job).result()["sps"])
                 pairs.append(tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a]}
                                    for a in (ours, reference)))

@@ -9,10 +9,20 @@ from importlib import metadata
 from pathlib import Path
 
 # (ours, reference, the least ours / reference in steps/s the project asks for, how it was put)
-PAIRS = [("sac", "sbx-sac", 1.0, ">= 1.0"), ("sac", "sb3-sac", 1.4, ">= 1.4"), ("td3", "sb3-td3", 1.3, ">= 1.3"),
-         ("mave", "sac", 1 / 1.9, "time <= 1.9x"), ("mbpo", "sac", None, ""), ("mbpo-ref", "sac", None, "")]
-# SB3's SAC at Table 1's entropy settings, as the sac it is timed against (its preset is sac-ref's)
-SETS = {"sb3-sac": {"alpha_tuning": "fixed", "explore_noise": 0.2}}
+PAIRS = [("sac", "sac-eager", None, ""), ("sac", "sbx-sac", 1.0, ">= 1.0"), ("sac", "sb3-sac", 1.4, ">= 1.4"),
+         ("td3", "sb3-td3", 1.3, ">= 1.3"), ("mave", "sac", 1 / 1.9, "time <= 1.9x"), ("mbpo", "sac", None, ""),
+         ("mbpo-ref", "sac", None, "")]
+# what a row's name runs: the algorithm and the settings over its paper profile. Ours run the paper
+# profile as it is (the whole update compiled); sac-eager is the same sac with compile off; SB3's
+# SAC runs at Table 1's entropy settings, as the sac it is timed against (its preset is sac-ref's)
+RUNS = {"sac-eager": ("sac", {"compile": "off"}),
+        "sb3-sac": ("sb3-sac", {"alpha_tuning": "fixed", "explore_noise": 0.2})}
+
+
+def what_runs(name: str) -> tuple[str, dict | None]:
+    return RUNS.get(name, (name, None))
+
+
 START, END = "<!-- bench:start -->", "<!-- bench:end -->"
 
 
@@ -35,9 +45,11 @@ def runs(m: dict) -> str:
 def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dict | None = None,
            skipped: list[str] | None = None) -> str:
     lines = [START, "", f"Measured {datetime.date.today()} by `make bench` on: {machine()}.", "",
-             f"Training throughput: {args.warmup} warm-up steps, then {args.steps} timed steps, one torch "
-             f"thread, one run at a time; each algorithm of a row ran {args.repeats} times, alternating "
-             "with the other, and steps/s is their mean (the runs in brackets).", "",
+             f"Training throughput: {args.warmup} warm-up steps, then twice {args.steps} steps, timed over "
+             "the second (the first pays for compiling), one torch thread, one run at a time; each "
+             f"algorithm of a row ran {args.repeats} times, alternating with the other, and steps/s is their "
+             "mean (the runs in brackets). Ours run the paper profile, whose update is compiled whole "
+             "(`compile=default`); `sac-eager` is the same sac with `compile=off`.", "",
              "| task | ours | steps/s | against | steps/s | ratio | asked | |", "|---|---|---:|---|---:|---:|---:|---|"]
     sps = {}
     for ours, ref in pairs:

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import dataclasses
+import os
+import shutil
 from dataclasses import dataclass, field, fields
 from typing import Any
 
@@ -33,7 +35,7 @@ class Config:
     seed: int = 0
     profile: str = "paper"
     device: str = "cpu"
-    compile: str = "off"  # torch.compile mode for the update's losses; reduce-overhead: CUDA graphs
+    compile: str = "off"  # torch.compile mode for the whole update (eager is the reference); reduce-overhead: CUDA graphs
     # Table 1
     lr_actor: float = 3e-4
     lr_critic: float = 3e-4
@@ -229,6 +231,16 @@ def check(cfg: Config) -> None:
         raise ConfigError(f"alpha_init must be positive, got {cfg.alpha_init}")
     if cfg.warmup_steps < 0 or cfg.t1 <= 0:
         raise ConfigError("warmup_steps must be >= 0 and t1 > 0")
+    # inductor builds the compiled update on CPU with a C++ compiler; SB3's agents never compile
+    if cfg.compile != "off" and cfg.device == "cpu" and not cfg.agent.startswith("sb3-") and not cxx_compiler():
+        raise ConfigError(f"compile={cfg.compile} on CPU needs a C++ compiler (g++ or clang++, or $CXX) and "
+                          "none was found; install one or --set compile=off")
+
+
+def cxx_compiler() -> str | None:
+    """The C++ compiler torch.compile's CPU backend would use, if there is one."""
+    names = [os.environ["CXX"]] if os.environ.get("CXX") else ["g++", "clang++", "c++"]
+    return next((path for path in map(shutil.which, names) if path), None)
 
 
 def target_entropy(cfg: Config, act_dim: int) -> float:

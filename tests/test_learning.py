@@ -29,16 +29,20 @@ def final_returns(folder, n=3):
     return rows, sum(float(r["return_mean"]) for r in rows[-n:]) / n
 
 
+# compile=default: the whole update compiled must learn as eager does (tests/test_speed.py compares them)
 @pytest.mark.slow
-def test_sac_learns_pendulum(tmp_path):
-    rows, final = final_returns(run_one("sac", "Pendulum-v1", 0, "smoke", 6000, SETS, tmp_path))
+@pytest.mark.parametrize("compile", ["off", "default"])
+def test_sac_learns_pendulum(tmp_path, compile):
+    sets = SETS + [f"compile={compile}"]
+    rows, final = final_returns(run_one("sac", "Pendulum-v1", 0, "smoke", 6000, sets, tmp_path))
     assert float(rows[0]["return_mean"]) < -1000
     assert final > -600
 
 
 @pytest.mark.slow
-def test_mave_learns_pendulum_through_the_model_target(tmp_path):
-    sets = SETS + ["t1=2000", "std_bound=clamp"]
+@pytest.mark.parametrize("compile", ["off", "default"])
+def test_mave_learns_pendulum_through_the_model_target(tmp_path, compile):
+    sets = SETS + ["t1=2000", "std_bound=clamp", f"compile={compile}"]
     rows, final = final_returns(run_one("mave-lin", "Pendulum-v1", 0, "smoke", 6000, sets, tmp_path))
     assert all(float(r["k"]) == 1.0 for r in rows if int(r["step"]) >= 2000)
     assert final > -600

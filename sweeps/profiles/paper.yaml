@@ -7,3 +7,6 @@ buffer_size: 1000000
 checkpoint_every: 50000
 env_overrides:
   Hopper-v5: {t1: 500000}
+# the whole update compiled (docs/BENCHMARKS.md: 1.3-1.4x faster per update on CPU; the same numbers
+# as eager, tests/test_speed.py); --set compile=off runs eager
+compile: default

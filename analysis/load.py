@@ -9,7 +9,10 @@ from __future__ import annotations
 import csv
 import io
 import json
+import multiprocessing
+import os
 import warnings
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +27,7 @@ COLUMNS = ["algo", "env", "seed", "step", "phase", "return_mean", "return_std", 
 OLD_COLUMNS = COLUMNS[:-1]
 STRINGS = ("algo", "env", "phase")  # categorical columns: cheap to concatenate and to group by
 NUMERIC = [c for c in COLUMNS if c not in STRINGS]
+PARALLEL_FROM = 64  # files; fewer are read in this process, where starting workers would cost more
 RUN_COLUMNS = ["profile", "status", "t1", "total_steps"]  # added per run by load_runs
 
 
@@ -80,14 +84,34 @@ def read_eval_csv(path: Path) -> pd.DataFrame:
                          keep_default_na=False, na_values=[""], engine="c")
     except (pd.errors.ParserError, ValueError, UnicodeDecodeError) as err:
         raise ValueError(f"unparseable ({str(err).splitlines()[0]})") from None
-    for col in NUMERIC:
-        if not pd.api.types.is_numeric_dtype(df[col]):
+    for col, dtype in df.dtypes[NUMERIC].items():
+        if dtype.kind not in "fiub":
             raise ValueError(f"non-numeric value in column '{col}' (half-written?)")
     if df[["algo", "env", "seed", "step", "return_mean"]].isna().any().any():
         raise ValueError("a row lacks algo, env, seed, step or return_mean (half-written?)")
     df["seed"] = df["seed"].astype(int)
     df["step"] = df["step"].astype(int)
     return df
+
+
+def read_or_reason(path: Path) -> pd.DataFrame | str:
+    """read_eval_csv's frame, or what is wrong with the file."""
+    try:
+        return read_eval_csv(path)
+    except ValueError as err:
+        return str(err)
+
+
+def read_all(paths: list[Path]) -> list[pd.DataFrame | str]:
+    """read_or_reason for each path, in order; a large grid is parsed on every core (pandas' parser
+    holds the GIL, so threads would not help: 400 files took 5.7 s in one process here, 2.6 s in two)."""
+    workers = min(os.cpu_count() or 1, 8)
+    if len(paths) < PARALLEL_FROM or workers < 2:
+        return [read_or_reason(p) for p in paths]
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else None)
+    with ProcessPoolExecutor(workers, mp_context=context) as pool:
+        return list(pool.map(read_or_reason, paths, chunksize=max(1, len(paths) // (4 * workers))))
 
 
 def run_identity(path: Path, results: Path) -> tuple[str, str, str, int] | None:
@@ -144,17 +168,15 @@ def load_runs(results: str | Path, profile: str | None = None, strict: bool = Fa
     ValueError naming it. A second copy of a run is named in a DuplicateRun warning and left out.
     """
     results = Path(results)
+    found = [(path, run_identity(path, results)) for path in sorted(results.rglob("eval.csv"))]
+    found = [(path, ident) for path, ident in found
+             if ident is not None and (profile is None or ident[0] == profile)]
     frames, seen, runs = [], {}, []
-    for path in sorted(results.rglob("eval.csv")):
-        ident = run_identity(path, results)
-        if ident is None or (profile is not None and ident[0] != profile):
-            continue
-        try:
-            df = read_eval_csv(path)
-        except ValueError as err:
+    for (path, ident), df in zip(found, read_all([path for path, _ in found])):
+        if isinstance(df, str):
             if strict:
-                raise ValueError(f"{path}: {err}") from None
-            warnings.warn(f"skipping {path}: {err}", SkippedFile, stacklevel=2)
+                raise ValueError(f"{path}: {df}")
+            warnings.warn(f"skipping {path}: {df}", SkippedFile, stacklevel=2)
             continue
         if ident in seen:
             warnings.warn(f"skipping {path}: a second copy of {'/'.join(map(str, ident))}, "
@@ -174,9 +196,9 @@ def assemble(frames: list[pd.DataFrame], runs: list[tuple]) -> pd.DataFrame:
     united, and the per-run columns repeated over each run's rows as codes (plain concat would
     turn categoricals into objects, and is several times slower)."""
     lengths = np.array([r[-1] for r in runs])
-    numeric = [c for c in COLUMNS if c not in STRINGS]
-    block = np.concatenate([f[numeric].to_numpy(dtype=float) for f in frames])
-    df = pd.DataFrame(block, columns=numeric)
+    # one (columns, rows) array, which pandas takes as its block without copying it again
+    block = np.concatenate([f[NUMERIC].to_numpy(dtype=float).T for f in frames], axis=1)
+    df = pd.DataFrame(block.T, columns=NUMERIC, copy=False)
     df["seed"] = df["seed"].astype(int)
     df["step"] = df["step"].astype(int)
 

@@ -425,3 +425,21 @@ def test_panels_only_for_tasks_with_runs_except_in_the_paper_profile():
     assert figures.panel_tasks(df, ["sac"]) == ["Hopper-v5"]
     assert figures.panel_tasks(df, ["sac", "td3"]) == ["Ant-v5", "Hopper-v5"]
     assert figures.panel_tasks(df, ["sac"], "paper") == figures.TASKS
+
+
+def test_a_large_grid_is_read_in_parallel_to_the_same_frame(tmp_path, monkeypatch):
+    """Past PARALLEL_FROM files load_runs parses on every core; the frame, and the warning for a
+    broken file, must be what one process gives."""
+    from analysis import load
+    from bench.loading import write_paper_grid
+    runs = write_paper_grid(tmp_path, seeds=2, evaluations=20)
+    assert runs >= load.PARALLEL_FROM
+    broken = tmp_path / "paper" / "sac" / "Hopper-v5" / "seed_1" / "eval.csv"
+    broken.write_text(broken.read_text().replace(",online,", ",online,x", 1))
+    frames = {}
+    for name, threshold in (("parallel", load.PARALLEL_FROM), ("serial", 10 ** 9)):
+        monkeypatch.setattr(load, "PARALLEL_FROM", threshold)
+        with pytest.warns(SkippedFile, match="seed_1"):
+            frames[name] = load_runs(tmp_path, "paper")
+    assert len(frames["serial"]) == (runs - 1) * 20
+    pd.testing.assert_frame_equal(frames["parallel"], frames["serial"])

@@ -153,7 +153,7 @@ def test_sac_ref_alpha_moves_toward_the_target_entropy(target, direction):
     assert (entropy > sac.target_entropy) == (direction < 0)
     alphas = [float(sac.alpha)]
     for _ in range(20):
-        sac.update_temperature(b)
+        sac.descend("temperature_opt", sac.temperature_objective, b)  # one step on alpha alone
         alphas.append(float(sac.alpha))
     steps = np.diff(alphas)
     assert np.all(np.sign(steps) == direction), alphas

@@ -99,3 +99,22 @@ def test_sbx_ratio_row():
     pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 130.0}, {"algo": "sbx-sac", "env": "Hopper-v5", "sps": 125.0})]
     text = render(pairs, [], Namespace(warmup=5000, steps=1000, repeats=2))
     assert "| Hopper-v5 | sac | 130.0 | sbx-sac | 125.0 | 1.04 | >= 1.0 | met |" in text
+
+
+def test_sac_eager_row_times_the_paper_profiles_sac_against_itself_uncompiled():
+    from bench.report import what_runs
+    from sweeps.spec import build_config
+    algo, sets = what_runs("sac-eager")
+    assert build_config("sac", "Hopper-v5", 0, "paper").compile == "default"
+    assert build_config(algo, "Hopper-v5", 0, "paper", overrides=sets).compile == "off"
+    assert what_runs("td3") == ("td3", None)
+    pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 120.0}, {"algo": "sac-eager", "env": "Hopper-v5", "sps": 90.0})]
+    text = render(pairs, [], Namespace(warmup=5000, steps=500, repeats=2))
+    assert "| Hopper-v5 | sac | 120.0 | sac-eager | 90.0 | 1.33 |  |  |" in text
+
+
+def test_bench_refuses_an_unknown_row_in_one_line():
+    res = subprocess.run([sys.executable, "-m", "bench", "--algos", "sac,nope"], cwd=ROOT,
+                         capture_output=True, text=True)
+    assert res.returncode != 0
+    assert res.stderr.strip() == "error: --algos: no bench row for nope"

@@ -211,3 +211,17 @@ def test_fidelity_readings_plan_one_folder_per_reading(tmp_path):
     assert folder == tmp_path / "fidelity" / "blend" and sets == ["critic_loss_form=blend"]
     assert {j.algo for j in p.jobs} == {"mave-lin"} and {j.seed for j in p.jobs} == {0, 1, 2}
     assert all(j.profile == "fidelity" for _, _, _, q in plans for j in q.jobs)
+
+
+def test_a_compiled_run_without_a_cxx_compiler_is_refused_at_plan_time(monkeypatch):
+    """Inductor builds the CPU update with a C++ compiler; without one, say so before any run starts."""
+    import mave.config
+    from mave.errors import ConfigError
+    monkeypatch.delenv("CXX", raising=False)
+    monkeypatch.setattr(mave.config.shutil, "which", lambda name: None)
+    with pytest.raises(ConfigError, match="needs a C\\+\\+ compiler.*compile=off"):
+        build_config("sac", "Hopper-v5", 0, "paper")
+    assert build_config("sac", "Hopper-v5", 0, "paper", overrides={"compile": "off"}).compile == "off"
+    assert build_config("sb3-sac", "Hopper-v5", 0, "paper").agent == "sb3-sac"  # SB3 never compiles
+    monkeypatch.setattr(mave.config.shutil, "which", lambda name: f"/usr/bin/{name}")
+    assert build_config("sac", "Hopper-v5", 0, "paper").compile == "default"

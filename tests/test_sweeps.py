@@ -217,6 +217,7 @@ def test_a_compiled_run_without_a_cxx_compiler_is_refused_at_plan_time(monkeypat
     """Inductor builds the CPU update with a C++ compiler; without one, say so before any run starts."""
     import mave.config
     from mave.errors import ConfigError
+    from sweeps.spec import build_config
     monkeypatch.delenv("CXX", raising=False)
     monkeypatch.setattr(mave.config.shutil, "which", lambda name: None)
     with pytest.raises(ConfigError, match="needs a C\\+\\+ compiler.*compile=off"):

@@ -14,6 +14,7 @@ import os
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -94,15 +95,23 @@ def read_eval_csv(path: Path) -> pd.DataFrame:
     return df
 
 
-def read_or_reason(path: Path) -> pd.DataFrame | str:
-    """read_eval_csv's frame, or what is wrong with the file."""
+class RunTable(NamedTuple):
+    """One run's rows as load_runs stacks them: the numeric columns as one (columns, rows) array,
+    the string ones as categoricals. Cheap to send back from a worker, and to stack."""
+    numeric: np.ndarray
+    strings: dict
+
+
+def read_or_reason(path: Path) -> RunTable | str:
+    """read_eval_csv's rows as a RunTable, or what is wrong with the file."""
     try:
-        return read_eval_csv(path)
+        df = read_eval_csv(path)
     except ValueError as err:
         return str(err)
+    return RunTable(np.stack([df[c].to_numpy(dtype=float) for c in NUMERIC]), {c: df[c].array for c in STRINGS})
 
 
-def read_all(paths: list[Path]) -> list[pd.DataFrame | str]:
+def read_all(paths: list[Path]) -> list[RunTable | str]:
     """read_or_reason for each path, in order; a large grid is parsed on every core (pandas' parser
     holds the GIL, so threads would not help: 400 files took 5.7 s in one process here, 2.6 s in two)."""
     workers = min(os.cpu_count() or 1, 8)
@@ -171,12 +180,12 @@ def load_runs(results: str | Path, profile: str | None = None, strict: bool = Fa
     found = [(path, run_identity(path, results)) for path in sorted(results.rglob("eval.csv"))]
     found = [(path, ident) for path, ident in found
              if ident is not None and (profile is None or ident[0] == profile)]
-    frames, seen, runs = [], {}, []
-    for (path, ident), df in zip(found, read_all([path for path, _ in found])):
-        if isinstance(df, str):
+    tables, seen, runs = [], {}, []
+    for (path, ident), table in zip(found, read_all([path for path, _ in found])):
+        if isinstance(table, str):
             if strict:
-                raise ValueError(f"{path}: {df}")
-            warnings.warn(f"skipping {path}: {df}", SkippedFile, stacklevel=2)
+                raise ValueError(f"{path}: {table}")
+            warnings.warn(f"skipping {path}: {table}", SkippedFile, stacklevel=2)
             continue
         if ident in seen:
             warnings.warn(f"skipping {path}: a second copy of {'/'.join(map(str, ident))}, "
@@ -184,20 +193,21 @@ def load_runs(results: str | Path, profile: str | None = None, strict: bool = Fa
             continue
         seen[ident] = path
         cfg = run_config(path.parent)
-        frames.append(df)
-        runs.append((ident[0], run_state(path.parent), cfg.get("t1"), cfg.get("total_steps"), len(df)))
-    if not frames:
+        tables.append(table)
+        runs.append((ident[0], run_state(path.parent), cfg.get("t1"), cfg.get("total_steps"),
+                     table.numeric.shape[1]))
+    if not tables:
         return pd.DataFrame(columns=["profile", *COLUMNS, *RUN_COLUMNS[1:]])
-    return assemble(frames, runs)
+    return assemble(tables, runs)
 
 
-def assemble(frames: list[pd.DataFrame], runs: list[tuple]) -> pd.DataFrame:
+def assemble(tables: list[RunTable], runs: list[tuple]) -> pd.DataFrame:
     """One frame from the runs': the numeric columns stacked as one block, the categorical ones
     united, and the per-run columns repeated over each run's rows as codes (plain concat would
     turn categoricals into objects, and is several times slower)."""
     lengths = np.array([r[-1] for r in runs])
     # one (columns, rows) array, which pandas takes as its block without copying it again
-    block = np.concatenate([f[NUMERIC].to_numpy(dtype=float).T for f in frames], axis=1)
+    block = np.concatenate([t.numeric for t in tables], axis=1)
     df = pd.DataFrame(block.T, columns=NUMERIC, copy=False)
     df["seed"] = df["seed"].astype(int)
     df["step"] = df["step"].astype(int)
@@ -209,7 +219,7 @@ def assemble(frames: list[pd.DataFrame], runs: list[tuple]) -> pd.DataFrame:
     # inserted one by one: building a new frame from columns would copy the float block again
     df.insert(0, "profile", per_run([r[0] for r in runs]))
     for col in STRINGS:
-        df.insert(COLUMNS.index(col) + 1, col, union_categoricals([f[col] for f in frames], ignore_order=True))
+        df.insert(COLUMNS.index(col) + 1, col, union_categoricals([t.strings[col] for t in tables], ignore_order=True))
     df["status"] = per_run([r[1] for r in runs])
     for i, col in ((2, "t1"), (3, "total_steps")):
         df[col] = np.repeat(np.array([np.nan if r[i] is None else r[i] for r in runs], dtype=float), lengths)

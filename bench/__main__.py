@@ -82,7 +82,10 @@ def main(argv: list[str] | None = None) -> None:
         for env in eval_tasks:
             print(f"{env}: evaluation cost ...", flush=True)
             evals.append(pool.submit(measure_eval, env).result())
-        print("loading the paper grid's CSVs ...", flush=True)
+    print("loading the paper grid's CSVs ...", flush=True)
+    # in a fresh process, as `make figures` loads them; one that has trained holds memory that slows
+    # the loader's large allocations (docs/BENCHMARKS.md)
+    with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
         loading = pool.submit(measure_loading).result()
     text = render(pairs, evals, args, loading, skipped)
     print(text)

@@ -104,9 +104,11 @@ def test_policy_std_is_filled_for_stochastic_agents_and_empty_for_td3(tmp_path):
 VOLATILE = {"wall_time_s", "sps"}
 
 
-@pytest.mark.parametrize("algo", ["mave", "mbpo", "sac-ref"])
-def test_killed_run_resumes_with_the_same_rows(tmp_path, monkeypatch, algo):
-    sets = ["eval_interval=100", "checkpoint_every=200", "mbpo_rollouts_per_step=20", "mbpo_train_every=50"]
+# the compiled update too: its Adam state goes through the same checkpoint
+@pytest.mark.parametrize("algo,compile", [("mave", "off"), ("mbpo", "off"), ("sac-ref", "off"), ("mave", "default")])
+def test_killed_run_resumes_with_the_same_rows(tmp_path, monkeypatch, algo, compile):
+    sets = ["eval_interval=100", "checkpoint_every=200", "mbpo_rollouts_per_step=20", "mbpo_train_every=50",
+            f"compile={compile}"]
     whole = run_one(algo, "Hopper-v5", 0, "smoke", None, sets, tmp_path / "whole")
     _, expected = read_rows(whole / "eval.csv")
 

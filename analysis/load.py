@@ -146,6 +146,11 @@ def run_state(folder: Path) -> str:
     return "failed" if (folder / "error.txt").exists() else "running"
 
 
+def complete_runs(df: pd.DataFrame) -> pd.DataFrame:
+    """The rows of complete runs (DONE written), the only ones statistics use (DESIGN 8)."""
+    return df[df["status"] == "complete"] if "status" in df else df
+
+
 def run_config(folder: Path) -> dict:
     try:
         return json.loads((folder / "config.json").read_text())["config"]

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from . import figures, stats
-from .load import load_runs, profiles_present
+from .load import complete_runs, load_runs, profiles_present
 
 
 def choose_profile(results: Path, profile: str | None) -> str:
@@ -45,8 +45,7 @@ def markdown(df: pd.DataFrame, digits: int = 1) -> str:
 
 def write_stats(df: pd.DataFrame, out: Path, profile: str) -> list[Path]:
     """stats.md and its CSVs, from complete runs only; unfinished runs are counted, not used."""
-    complete = df[df["status"] == "complete"] if "status" in df else df
-    finals = stats.final_returns(complete)
+    finals = stats.final_returns(complete_runs(df))
     summary = stats.summary_table(finals)
     improvement = stats.improvement_table(finals)
     aggregate, tasks = stats.aggregate_table(finals)
@@ -95,7 +94,7 @@ def render_all(results: Path, out: Path, profile: str | None = None,
     written += figures.mechanism(df, out, profile or "", smooth)
     if profile == "validate":  # make validate's pairs, one figure per task
         from . import validation
-        written += validation.figures(df[df["status"] == "complete"], out / "validate")
+        written += validation.figures(complete_runs(df), out / "validate")
     written += write_stats(df, out, profile or "")
     return df, written
 

@@ -22,7 +22,7 @@ import pandas as pd
 import yaml
 
 from . import stats
-from .load import load_runs, run_versions
+from .load import complete_runs, load_runs, run_versions
 from .report import markdown
 
 GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "validate.yaml"
@@ -93,10 +93,6 @@ def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dic
     return pd.DataFrame(rows)
 
 
-def complete(df: pd.DataFrame) -> pd.DataFrame:
-    return df[df["status"] == "complete"]
-
-
 def figures(df: pd.DataFrame, out: Path, pairs=None, thresholds=None) -> list[Path]:
     """One learning-curve figure per task: a panel per pair, mean +/- one sd over seeds, and the
     task's learning threshold as a dotted line."""
@@ -138,7 +134,7 @@ def copy_record(results: Path, dest: Path, profile: str = "validate") -> int:
 def write(results: Path, out: Path, command: str, figures_dir: Path | None = None) -> str:
     pairs, thresholds = read_grid()
     df = load_runs(results, "validate")
-    done = complete(df)
+    done = complete_runs(df)
     finals = stats.final_returns(done)
     table = comparison(finals, curve_area(done), pairs, thresholds)
     counts = df.groupby(["algo", "env"])["seed"].nunique().rename("runs").reset_index()

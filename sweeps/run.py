@@ -5,17 +5,22 @@ import traceback
 from pathlib import Path
 
 
+# how the update runs, not what it computes (compiled and eager agree, tests/test_speed.py): a run
+# started eager may resume compiled, as the paper profile's runs from before it compiled will
+EXECUTION_KEYS = ("compile",)
+
+
 def changed_keys(previous: dict, current: dict) -> list[str]:
     """The settings in which a run folder's config.json differs from `current`.
 
     A key the earlier run did not know (added to the harness since) counts as unchanged when it
-    holds its default, so a harness update does not orphan finished runs.
+    holds its default, so a harness update does not orphan finished runs; EXECUTION_KEYS never count.
     """
     from mave.config import Config
     defaults = Config().to_dict()
     out = []
     for key in sorted(set(previous) | set(current)):
-        if key not in previous and current.get(key) == defaults.get(key):
+        if key in EXECUTION_KEYS or (key not in previous and current.get(key) == defaults.get(key)):
             continue
         if previous.get(key) != current.get(key):
             out.append(key)

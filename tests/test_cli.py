@@ -52,3 +52,5 @@ def test_a_key_added_since_a_run_counts_as_unchanged_at_its_default():
     assert changed_keys(previous, current) == []
     assert changed_keys(previous, {**current, "std_bound": "sigmoid"}) == ["std_bound"]
     assert changed_keys({**previous, "hidden": 128}, current) == ["hidden"]
+    # compiling changes how the update runs, not what it computes: an eager run resumes compiled
+    assert changed_keys({**previous, "compile": "off"}, {**current, "compile": "default"}) == []

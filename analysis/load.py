@@ -90,9 +90,7 @@ def read_eval_csv(path: Path) -> pd.DataFrame:
             raise ValueError(f"non-numeric value in column '{col}' (half-written?)")
     if df[["algo", "env", "seed", "step", "return_mean"]].isna().any().any():
         raise ValueError("a row lacks algo, env, seed, step or return_mean (half-written?)")
-    df["seed"] = df["seed"].astype(int)
-    df["step"] = df["step"].astype(int)
-    return df
+    return df  # seed and step become ints once, in assemble
 
 
 class RunTable(NamedTuple):

@@ -20,9 +20,10 @@ def measure(algo: str, env: str, warmup: int, steps: int, sets: dict | None = No
     from baselines.registry import make_run
     from sweeps.spec import build_config
 
-    overrides = {"warmup_steps": warmup, "eval_interval": steps, "checkpoint_every": 10 * (warmup + 2 * steps),
+    total = warmup + 2 * steps
+    overrides = {"warmup_steps": warmup, "eval_interval": steps, "checkpoint_every": 10 * total,
                  "eval_episodes": 1, "qbias_episodes": 0, **(sets or {})}
-    cfg = build_config(algo, env, seed=0, profile="paper", steps=warmup + 2 * steps, overrides=overrides)
+    cfg = build_config(algo, env, seed=0, profile="paper", steps=total, overrides=overrides)
     with tempfile.TemporaryDirectory(prefix="mave-bench-") as tmp:
         make_run(cfg, Path(tmp)).run()
         with open(Path(tmp) / "eval.csv", newline="") as f:

@@ -28,6 +28,11 @@ def step(optimizer: torch.optim.Optimizer, loss: torch.Tensor) -> None:
     optimizer.step()
 
 
+def loss_of(out):
+    """An objective's loss: its output, or that output's first element."""
+    return out[0] if isinstance(out, tuple) else out
+
+
 class Nets(torch.nn.ModuleDict):
     """An agent's nets under one root; calling it calls fn(*args), with whatever parameters
     torch.func.functional_call has swapped in."""
@@ -151,13 +156,13 @@ class ActorCritic:
         optimizer = getattr(self, opt_name)
         if not self.compiled:
             out = objective(*args)
-            step(optimizer, out[0] if isinstance(out, tuple) else out)
+            step(optimizer, loss_of(out))
             return out
         names = self.param_names[opt_name]
 
         def loss_and_output(params):
             out = functional_call(self.nets, params, (objective, *args))
-            return (out[0] if isinstance(out, tuple) else out), out
+            return loss_of(out), out
         grads, (_, out) = grad_and_value(loss_and_output, has_aux=True)(dict(zip(names, params_of(optimizer))))
         adam_step_(optimizer, [grads[name] for name in names], self.adam_scratch[opt_name])
         return out

@@ -35,9 +35,8 @@ def adam_step_(optimizer: torch.optim.Adam, grads: list[torch.Tensor], scratch: 
     computes them once; left as expressions, it inlines two scalar pows into every vector of 16
     of every parameter's loop, which doubled the step's time.
     """
-    for group in optimizer.param_groups:
-        assert not group["weight_decay"] and not group["amsgrad"] and not group["maximize"]
     (group,) = optimizer.param_groups
+    assert not group["weight_decay"] and not group["amsgrad"] and not group["maximize"]
     beta1, beta2 = group["betas"]
     states = [optimizer.state[p] for p in group["params"]]
     for state in states:

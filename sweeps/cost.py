@@ -1,7 +1,7 @@
 """What a sweep will cost, from the steps/s `make bench` recorded on this machine (docs/BENCHMARKS.json).
 
 A recorded rate applies to a run only when the run's agent, task and the settings that set the
-cost of a step match the bench's (Table 1's); otherwise the run has no estimate, and the plan
+cost of a step match the bench's (the paper profile's); otherwise the run has no estimate, and the plan
 says so rather than guess. Rates are training steps/s after warm-up and leave out evaluation.
 """
 from __future__ import annotations
@@ -14,7 +14,7 @@ from mave.config import Config
 
 # MAVE_BENCH_RECORD points at another machine's record
 BENCH = Path(os.environ.get("MAVE_BENCH_RECORD", Path(__file__).resolve().parent.parent / "docs" / "BENCHMARKS.json"))
-# the keys that change what one step costs; bench runs them at Config's defaults (Table 1)
+# the keys that change what one step costs; bench runs them as the paper profile sets them
 COST_KEYS = ("hidden", "batch_size", "updates_per_step", "device", "compile")
 AGENT_COST_KEYS = {"mave": ("transition_sample",),
                    "mbpo": ("mbpo_ensemble", "mbpo_train_every", "mbpo_rollouts_per_step", "mbpo_max_updates",
@@ -33,16 +33,16 @@ def recorded_rates(path: Path | None = None) -> dict[tuple[str, str], float]:
 
 def rate_for(cfg: Config, rates: dict) -> tuple[float | None, str]:
     """The recorded steps/s that applies to `cfg`, or None with the reason: the bench record of
-    its algorithm at the paper profile (mbpo-ref's own), else of its agent at Table 1's settings."""
+    its algorithm (mbpo-ref's own), else of its agent's algorithm, each as bench ran it: at the
+    paper profile."""
     from .spec import build_config
 
     keys = COST_KEYS + AGENT_COST_KEYS.get(cfg.agent, ())
-    for name, benched in ((cfg.algo, lambda: build_config(cfg.algo, cfg.env, 0, "paper")),
-                          (cfg.agent, Config)):
+    for name in dict.fromkeys((cfg.algo, cfg.agent)):
         sps = rates.get((name, cfg.env))
         if sps is None:
             continue
-        reference = benched()
+        reference = build_config(name, cfg.env, 0, "paper")
         differ = [k for k in keys if getattr(cfg, k) != getattr(reference, k)]
         if differ:
             return None, f"bench ran {name}'s paper settings, this run changes {', '.join(differ)}"

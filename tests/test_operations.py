@@ -1,5 +1,6 @@
 """Operating a long sweep: progress from heartbeats, status, cost before launch, a Slurm cluster."""
 import ast
+import dataclasses
 import json
 import subprocess
 import sys
@@ -91,6 +92,11 @@ def test_plan_is_steps_over_the_recorded_rate_and_refuses_without_a_record(tmp_p
     assert f"{2 * per_run:.1f}" in text and "6 runs have none" in text
     demo = plan("figure2", "demo", "0", "Hopper-v5", "sac", [], tmp_path)
     assert "changes hidden" in cost.rate_for(demo.configs[demo.jobs[0]], rates)[1]  # not Table 1's nets
+    # a variant without its own record takes its agent's, as bench ran it (the paper profile, compiled)
+    variant = plan("figure2", "paper", "0", "Hopper-v5", "sac", [], tmp_path)
+    sac = variant.configs[variant.jobs[0]]
+    assert sac.compile == "default"
+    assert cost.rate_for(dataclasses.replace(sac, algo="sac-variant"), rates) == (50.0, "")
     # mbpo-ref's own record applies to mbpo-ref; mbpo's record (Table 1's settings) does not
     record.write_text(json.dumps({"pairs": [[{"algo": "mbpo-ref", "env": "Hopper-v5", "sps": 5.0},
                                              {"algo": "mbpo", "env": "Walker2d-v5", "sps": 30.0}]]}))

@@ -74,7 +74,8 @@ class ActorCritic:
     def make_actor(self) -> torch.nn.Module:
         return GaussianPolicy(self.obs_dim, self.act_dim, self.cfg.hidden,
                               squashed=self.cfg.policy == "squashed", clip=self.cfg.clip_policy_actions,
-                              std_bound=self.cfg.std_bound, min_std=self.cfg.min_std, max_std=self.cfg.max_std)
+                              std_bound=self.cfg.std_bound, min_std=self.cfg.min_std, max_std=self.cfg.max_std,
+                              softplus_forms=self.cfg.softplus_forms)
 
     # acting -------------------------------------------------------------------------------
     @torch.inference_mode()
@@ -205,7 +206,7 @@ class ActorCritic:
     def temperature_objective(self, batch: Batch) -> torch.Tensor:
         """J(alpha) at fresh samples of the just-updated policy."""
         with torch.no_grad():
-            logp = self.actor.sample(batch.s)[1]
+            logp = self.actor.objective_sample(batch.s)[1]
         return losses.temperature_loss(self.temperature.log_alpha, logp, self.target_entropy)
 
     def actor_due(self) -> bool:
@@ -225,7 +226,7 @@ class ActorCritic:
 
     def policy_loss(self, batch: Batch) -> torch.Tensor:
         """-J(theta), Eq. (16); the critic's weights are frozen so only the actor gets gradients."""
-        a_pi, logp_pi = self.actor.sample(batch.s)
+        a_pi, logp_pi = self.actor.objective_sample(batch.s)
         min_q_pi = self.critic(batch.s, a_pi, frozen=True).min(0).values
         return losses.actor_loss(min_q_pi, logp_pi, self.alpha)
 

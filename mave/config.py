@@ -17,6 +17,7 @@ CHOICES = {
     "compile": ("off", "default", "reduce-overhead", "max-autotune"),
     "brac_variant": ("policy", "value"),
     "std_bound": ("clip_logprob", "sigmoid", "clamp"),
+    "softplus_forms": ("std", "variance"),
     "model_terminal": ("rule", "buffer"),
     "critic_loss_form": ("paper", "blend"),
     "next_action_at": ("real", "predicted"),
@@ -73,6 +74,7 @@ class Config:
     # sigmoid: std = min_std + (max_std - min_std) sigmoid(x); clamp: the old hard cap, frozen above it
     std_bound: str = "clip_logprob"
     min_std: float = 1e-4
+    softplus_forms: str = "std"  # Appendix F's softplus read as the std (ours) or as the variance (its word)
     max_std: float = 1.0  # the half-width of the [-1, 1] action range; sigmoid and clamp only
     transition_sample: bool = False
     ablation: str = "none"

@@ -115,17 +115,35 @@ LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
 
 def clipped_normal_log_prob(u: torch.Tensor, noise: torch.Tensor, mean: torch.Tensor,
                             std: torch.Tensor) -> torch.Tensor:
-    """log pi(a|s) of Eq. (13) and (16) for the action actually taken, a = clip(u, -1, 1),
+    """log pi(a|s) of Eq. (13) for the action actually taken, a = clip(u, -1, 1),
     u = mean + std * noise (DESIGN 6.8, `std_bound=clip_logprob`).
 
     A Normal clipped at the bounds puts the mass of each tail on the bound (clipped-action
     policy gradients): inside, the Normal's density; at +-1, log P(u >= 1) or log P(u <= -1).
-    Both depend on mean and std, so every sample carries a gradient to both nets.
+    Its value is an unbiased sample of E[log pi]; its pathwise gradient is not (the jump between
+    the two branches moves with mean and std), so objectives use `clipped_normal_expected_log_prob`.
     """
     inside = -0.5 * noise.pow(2) - std.log() - LOG_SQRT_2PI
     upper = torch.special.log_ndtr((mean - 1.0) / std)
     lower = torch.special.log_ndtr((-1.0 - mean) / std)
     return torch.where(u >= 1.0, upper, torch.where(u <= -1.0, lower, inside)).sum(-1)
+
+
+def clipped_normal_expected_log_prob(mean: torch.Tensor, std: torch.Tensor) -> torch.Tensor:
+    """E[log pi(a|s)] of Eq. (16) for a = clip(u, -1, 1), u ~ N(mean, std^2), in closed form,
+    summed over action dims (DESIGN 6.8): its autograd gradient is the exact gradient.
+
+    With z = (u - mean)/std, lo = (-1 - mean)/std, hi = (1 - mean)/std and Z = Phi(hi) - Phi(lo):
+    the density's part is -(log std + log sqrt(2 pi)) Z - 1/2 [Z - (hi phi(hi) - lo phi(lo))]
+    (from the integral of z^2 phi(z) = Phi(z) - z phi(z)), and each bound's atom adds P log P.
+    """
+    lo, hi = (-1.0 - mean) / std, (1.0 - mean) / std
+    log_p_lo, log_p_hi = torch.special.log_ndtr(lo), torch.special.log_ndtr(-hi)
+    p_lo, p_hi = log_p_lo.exp(), log_p_hi.exp()
+    inside_mass = 1.0 - p_lo - p_hi  # mean lies in (-1, 1), so lo < 0 < hi and this keeps its digits
+    edge = hi * torch.exp(-0.5 * hi.pow(2)) - lo * torch.exp(-0.5 * lo.pow(2))  # sqrt(2 pi) [hi phi(hi) - lo phi(lo)]
+    inside = -(std.log() + LOG_SQRT_2PI) * inside_mass - 0.5 * (inside_mass - edge / math.sqrt(2 * math.pi))
+    return (inside + p_lo * log_p_lo + p_hi * log_p_hi).sum(-1)
 
 
 class GaussianPolicy(TanhModeActor):
@@ -136,37 +154,43 @@ class GaussianPolicy(TanhModeActor):
     on (DESIGN 6.8, docs/REPRODUCTION.md 8). Once samples are clipped, the Normal's own entropy
     grows without bound, so `std_bound` says how the std stays finite and trainable:
     - `clip_logprob`: the log-prob is that of the clipped action (`clipped_normal_log_prob`),
-      whose entropy is bounded; the std net is Appendix F's softplus, with no cap;
+      whose entropy is bounded; the std net is Appendix F's softplus, with no cap; the actor's
+      objectives take its expectation in closed form (`objective_sample`);
     - `sigmoid`: std = min_std + (max_std - min_std) sigmoid(x), the Normal's log-prob;
     - `clamp`: softplus clamped at max_std, the Normal's log-prob; no gradient above the cap.
     With `clip=False` the log-prob is the Normal's whatever `std_bound` says.
+    `softplus_forms="variance"` reads Appendix F's softplus as the variance (std = its square
+    root); the default reads it as the std (docs/REPRODUCTION.md 8).
     With `squashed=True` it is standard SAC's policy instead: the second net gives log-std
     (clamped to [-20, 2]), samples pass through tanh and the log-prob takes the tanh correction.
     """
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: int, squashed: bool = False,
                  clip: bool = True, std_bound: str = "clip_logprob", min_std: float = 1e-4,
-                 max_std: float = 1.0):
+                 max_std: float = 1.0, softplus_forms: str = "std"):
         super().__init__()
         self.net = BatchedMLP(2, obs_dim, act_dim, hidden)
         self.squashed = squashed
         self.clip = clip
         self.std_bound = std_bound
         self.min_std, self.max_std = min_std, max_std
+        self.softplus_variance = softplus_forms == "variance"
         self.clipped_log_prob = clip and std_bound == "clip_logprob" and not squashed
 
     def std_of(self, out_std: torch.Tensor) -> torch.Tensor:
         """The std from the std net's output; the floor keeps log-prob finite when softplus underflows."""
         if self.std_bound == "sigmoid":
             return self.min_std + (self.max_std - self.min_std) * torch.sigmoid(out_std)
-        std = F.softplus(out_std) + self.min_std
+        std = (F.softplus(out_std) + self.min_std ** 2).sqrt() if self.softplus_variance \
+            else F.softplus(out_std) + self.min_std
         return std.clamp(max=self.max_std) if self.std_bound == "clamp" else std
 
     def numpy_std_of(self, out_std: np.ndarray) -> np.ndarray:
         """`std_of` in NumPy."""
         if self.std_bound == "sigmoid":
             return self.min_std + (self.max_std - self.min_std) / (1.0 + np.exp(-out_std))
-        std = np.logaddexp(0.0, out_std) + self.min_std
+        std = np.sqrt(np.logaddexp(0.0, out_std) + self.min_std ** 2) if self.softplus_variance \
+            else np.logaddexp(0.0, out_std) + self.min_std
         return np.minimum(std, self.max_std) if self.std_bound == "clamp" else std
 
     def distribution(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -206,9 +230,27 @@ class GaussianPolicy(TanhModeActor):
         return draw
 
     def sample(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Reparameterised a ~ pi(.|s) and log pi(a|s), summed over action dims."""
+        """Reparameterised a ~ pi(.|s) and log pi(a|s) of that action, summed over action dims
+        (the critic target's entropy term, which carries no gradient)."""
         mean, std = self.distribution(s)
         noise = torch.randn_like(mean)
+        return self.action_and_log_prob(mean, std, noise)
+
+    def objective_sample(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Reparameterised a ~ pi(.|s) and the log-prob term that Eq. (16) and J(alpha) differentiate.
+
+        For the clipped Normal that term is E[log pi(.|s)] in closed form: the pathwise gradient of
+        the sampled log-prob misses the moving jump at the bounds (DESIGN 6.8). Elsewhere it is the
+        sampled log pi(a|s), a smooth function of the noise, whose pathwise gradient is unbiased.
+        """
+        mean, std = self.distribution(s)
+        noise = torch.randn_like(mean)
+        a, logp = self.action_and_log_prob(mean, std, noise)
+        return a, clipped_normal_expected_log_prob(mean, std) if self.clipped_log_prob else logp
+
+    def action_and_log_prob(self, mean: torch.Tensor, std: torch.Tensor,
+                            noise: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The action for this noise and its log-prob, summed over action dims."""
         u = mean + std * noise
         if self.clipped_log_prob:
             return u.clamp(-1.0, 1.0), clipped_normal_log_prob(u, noise, mean, std)

@@ -9,10 +9,18 @@ readings:
   default:                 # the defaults: the paper's policy with std_bound=clip_logprob, Eq. (12) as written
     algos: [sac, mave-lin]
     tasks: [Hopper-v5]
-  squashed:                # standard SAC's tanh-squashed policy
-    algos: [sac]
+  squashed:                # standard SAC's tanh-squashed policy, in SAC and in MAVE
+    algos: [sac, mave-lin]
     tasks: [Hopper-v5]
     set: [policy=squashed]
+  model-terminal-buffer:   # the model half masked by the buffer's flag, not the rule on s'_p (DESIGN 6.6)
+    algos: [mave-lin]
+    tasks: [Hopper-v5]
+    set: [model_terminal=buffer]
+  transition-sample:       # s'_p sampled from the transition net's Gaussian, not its mean (DESIGN 6.4)
+    algos: [mave-lin]
+    tasks: [Hopper-v5]
+    set: [transition_sample=true]
   blend:                   # Eq. (12) as the blend of two squared losses
     algos: [mave-lin]
     tasks: [Hopper-v5]

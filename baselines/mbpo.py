@@ -17,6 +17,7 @@ from torch.nn import functional as F
 
 from mave.agent import step
 from mave.buffer import Batch, ReplayBuffer
+from mave.nets import BatchedMLP
 from mave.optim import adam
 from mave.terminals import alive_rule
 
@@ -29,7 +30,8 @@ ROLLOUT_SCHEDULES = {"Hopper": (20, 150, 1, 15), "Walker2d": (20, 150, 1, 1),
 
 
 def rollout_length(epoch: int, schedule: tuple[int, int, int, int]) -> int:
-    """MBPO's linear schedule: min length until min epoch, rising to max length at max epoch."""
+    """MBPO's linear schedule: min length until min epoch, rising to max length at max epoch
+    (jannerm/mbpo mbpo/algorithms/mbpo.py, _set_rollout_length)."""
     lo_epoch, hi_epoch, lo_len, hi_len = schedule
     if epoch <= lo_epoch:
         return lo_len
@@ -51,15 +53,34 @@ def not_terminated(env_id: str, s_next: torch.Tensor) -> torch.Tensor:
     return finite if rule is None else finite & rule(s_next)
 
 
+def mbpo_init_(net: BatchedMLP) -> None:
+    """The authors' initialisation (mbpo/models/fc.py, construct_vars): weights from a normal of std
+    1/(2 sqrt(fan_in)) truncated at two stds (tf.truncated_normal_initializer), biases zero."""
+    with torch.no_grad():
+        for layer in net.layers:
+            std = 1.0 / (2.0 * math.sqrt(layer.weight.shape[1]))
+            nn.init.trunc_normal_(layer.weight, std=std, a=-2.0 * std, b=2.0 * std)
+            layer.bias.zero_()
+
+
+def input_scale(x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Mean and std of the model's inputs as the authors' scaler fits them (mbpo/models/utils.py,
+    TensorStandardScaler.fit): np.std (ddof 0), a std below 1e-12 set to 1."""
+    std = x.std(0, correction=0)
+    return x.mean(0), torch.where(std < 1e-12, torch.ones_like(std), std)
+
+
 class GaussianEnsemble(nn.Module):
     """E nets (s, a) -> N(mean, var) over (s' - s, r), with MBPO's soft-bounded log-variance."""
 
     def __init__(self, members: int, obs_dim: int, act_dim: int, hidden: int, elites: int,
-                 depth: int = 2, activation: str = "relu", weight_decay: tuple[float, ...] = ()):
+                 depth: int = 2, activation: str = "relu", weight_decay: tuple[float, ...] = (),
+                 init: str = "torch"):
         super().__init__()
-        from mave.nets import BatchedMLP
         self.out_dim = obs_dim + 1
         self.net = BatchedMLP(members, obs_dim + act_dim, 2 * self.out_dim, hidden, depth, activation)
+        if init == "mbpo":
+            mbpo_init_(self.net)
         self.weight_decay = weight_decay  # per layer, on the weights (not biases), as MBPO's FC layers
         self.max_logvar = nn.Parameter(torch.full((self.out_dim,), 0.5))
         self.min_logvar = nn.Parameter(torch.full((self.out_dim,), -10.0))
@@ -95,16 +116,23 @@ class MBPO(SAC):
         decay = tuple(float(x) for x in cfg.mbpo_weight_decay.split(",")) if cfg.mbpo_weight_decay else ()
         self.ensemble = GaussianEnsemble(cfg.mbpo_ensemble, self.model_dims, act_dim, cfg.mbpo_hidden or cfg.hidden,
                                          cfg.mbpo_elites, cfg.mbpo_layers, cfg.mbpo_activation,
-                                         decay).to(self.device)
+                                         decay, cfg.mbpo_init).to(self.device)
         self.model_opt = adam(self.ensemble.parameters(), cfg.lr_dynamics)
         self.schedule = task_schedule(cfg.env, cfg.mbpo_schedule)
         self.model_buffer = ReplayBuffer(obs_dim, act_dim, self.model_buffer_capacity(0), cfg.device)
+
+    def epoch(self, t: int) -> int:
+        """The schedule's epoch at env step t, counted from the end of the warm-up: the authors'
+        counter starts at 0 after the initial exploration steps (softlearning/algorithms/
+        rl_algorithm.py: `self._epoch = 0`, `_initial_exploration_hook` before the epoch loop;
+        mbpo/algorithms/mbpo.py: `for self._epoch in ...range(self._epoch, self._n_epochs)`)."""
+        return max(0, t - self.cfg.warmup_steps) // self.cfg.mbpo_epoch_length
 
     def model_buffer_capacity(self, t: int) -> int:
         """Rollouts per epoch times the rollout length times retained epochs: at the current length
         (MBPO's _reallocate_model_pool) or at the schedule's longest; capped by mbpo_max_model_buffer."""
         cfg = self.cfg
-        length = (rollout_length(t // cfg.mbpo_epoch_length, self.schedule) if cfg.mbpo_model_buffer == "current"
+        length = (rollout_length(self.epoch(t), self.schedule) if cfg.mbpo_model_buffer == "current"
                   else max(self.schedule[2], self.schedule[3]))
         capacity = cfg.mbpo_rollouts_per_step * cfg.mbpo_epoch_length * cfg.mbpo_retain_epochs * length
         return min(capacity, cfg.mbpo_max_model_buffer) if cfg.mbpo_max_model_buffer else capacity
@@ -128,8 +156,9 @@ class MBPO(SAC):
         n_hold = min(cfg.mbpo_holdout_max, int(cfg.mbpo_holdout_frac * n))
         x, y = self.model_data(buffer.s[:n], buffer.a[:n], buffer.r[:n], buffer.s_next[:n])
         hold, train = perm[:n_hold], perm[n_hold:]
-        self.ensemble.in_mean.copy_(x[train].mean(0))
-        self.ensemble.in_std.copy_(x[train].std(0).clamp_min(1e-6))
+        mean, std = input_scale(x[train])  # on the training rows, as bnn.py fits its scaler
+        self.ensemble.in_mean.copy_(mean)
+        self.ensemble.in_std.copy_(std)
         members = cfg.mbpo_ensemble
         rows = (train[torch.randint(0, len(train), (members, len(train)), generator=generator, device=self.device)]
                 if cfg.mbpo_bootstrap else train.expand(members, -1))
@@ -188,7 +217,7 @@ class MBPO(SAC):
     def rollout(self, buffer: ReplayBuffer, t: int, generator: torch.Generator) -> None:
         """Branched rollouts of the current policy in the model, from real states, into the model buffer."""
         cfg = self.cfg
-        h = rollout_length(t // cfg.mbpo_epoch_length, self.schedule)
+        h = rollout_length(self.epoch(t), self.schedule)
         n = cfg.mbpo_rollouts_per_step * cfg.mbpo_train_every
         s = buffer.s[torch.randint(0, buffer.size, (n,), generator=generator, device=self.device)]
         for _ in range(h):
@@ -207,8 +236,9 @@ class MBPO(SAC):
             self.rollout(buffer, t, generator)
 
     def sample_batch(self, buffer: ReplayBuffer, batch_size: int, generator: torch.Generator) -> Batch:
-        """`mbpo_real_ratio` of the batch from the real buffer, the rest from the model buffer."""
-        n_real = max(1, int(round(self.cfg.mbpo_real_ratio * batch_size)))
+        """`mbpo_real_ratio` of the batch from the real buffer, rounded down as the authors do
+        (mbpo.py _training_batch: int(batch_size * real_ratio), 12 of 256), the rest from the model buffer."""
+        n_real = max(1, int(self.cfg.mbpo_real_ratio * batch_size))
         real = buffer.sample(n_real, generator)
         if self.model_buffer.size == 0:
             return buffer.sample(batch_size, generator)

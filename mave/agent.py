@@ -300,6 +300,8 @@ class MAVE(ActorCritic):
         n = s.shape[0]
         with torch.no_grad():
             a_bar = self.actor.sample(s)[0]  # a_bar ~ pi_theta(.|s)
+            if cfg.abar_noise > 0:  # the harness's probe: the critic fitted around the policy's actions
+                a_bar = (a_bar + cfg.abar_noise * torch.randn_like(a_bar)).clamp(-1.0, 1.0)
             a_next, logp_next = self.next_action(s_next)
             # MAVE-P: the buffer s' stands in for s'_p
             s_pred = s_next if cfg.ablation == "next_state" else self.predict_next_state(s, a_bar)

@@ -23,6 +23,7 @@ CHOICES = {
     "next_action_at": ("real", "predicted"),
     "alpha_tuning": ("fixed", "auto"),
     "mbpo_activation": ("relu", "swish"),
+    "mbpo_init": ("torch", "mbpo"),
     "mbpo_model_buffer": ("longest", "current"),
 }
 
@@ -33,6 +34,7 @@ class Config:
     algo: str = "mave"
     agent: str = "mave"
     env: str = "Hopper-v5"
+    env_kwargs: dict = field(default_factory=dict)  # gym.make's keyword arguments (mbpo-ref's truncated Ant, Humanoid)
     seed: int = 0
     profile: str = "paper"
     device: str = "cpu"
@@ -61,8 +63,12 @@ class Config:
     # run length (Section 6.1, Appendix H)
     total_steps: int = 3_000_000
     t1: int = 1_000_000
+    t1_fraction: float = 0.0  # when > 0 it decides T1 as this share of total_steps (a preset's "T1 = T/2")
     offline_after_t1: bool = False
     warmup_steps: int = 5_000
+    # a preset's multiple of the profile's warm-up (td3-ref: 5, the authors' 25k against the paper's
+    # 5k, and the same proportion in shorter profiles); resolve() applies it to warmup_steps
+    warmup_scale: float = 1.0
     updates_per_step: int = 1
     # readings of the paper (DESIGN 6)
     k_schedule: str = "paper"
@@ -78,6 +84,9 @@ class Config:
     max_std: float = 1.0  # the half-width of the [-1, 1] action range; sigmoid and clamp only
     transition_sample: bool = False
     ablation: str = "none"
+    # std of Gaussian noise added to a_bar before the model half uses it, a_bar = clip(a_bar + N(0, s^2)):
+    # the harness's probe of the stall at k = 1 (docs/REPRODUCTION.md); 0 is the paper's a_bar
+    abar_noise: float = 0.0
     model_terminal: str = "rule"  # mask of the model half: the task's rule on s'_p, or the buffer's flag
     critic_loss_form: str = "paper"  # Eq. (12) as written, or blend: k L_model + (1-k) L_real
     next_action_at: str = "real"  # a' of the model half drawn at s' (Section 4.1), or at s'_p
@@ -93,6 +102,7 @@ class Config:
     mbpo_hidden: int = 0  # 0: Table 1's `hidden`
     mbpo_layers: int = 2
     mbpo_activation: str = "relu"
+    mbpo_init: str = "torch"  # torch: nn.Linear's default; mbpo: the authors' truncated normal, zero biases (fc.py)
     mbpo_weight_decay: str = ""  # one L2 weight per layer, comma-separated; empty: none
     mbpo_model_obs_dims: int = 0  # the observation's first dims the model predicts; 0: all
     mbpo_bootstrap: bool = False  # each member trains on its own resample of the data
@@ -198,6 +208,10 @@ def resolve(*layers: dict, last: dict | None = None) -> Config:
     task = cfg.env_overrides.get(cfg.env, {})
     cfg = cfg.replace(**{k: coerce(k, v) for k, v in task.items()})
     cfg = cfg.replace(**{k: coerce(k, v) for k, v in (last or {}).items()})
+    if cfg.t1_fraction > 0:
+        cfg = cfg.replace(t1=max(1, int(round(cfg.t1_fraction * cfg.total_steps))))
+    if cfg.warmup_scale != 1.0:  # never more than half the run, so a short profile still learns
+        cfg = cfg.replace(warmup_steps=min(int(round(cfg.warmup_steps * cfg.warmup_scale)), cfg.total_steps // 2))
     check(cfg)
     return cfg
 
@@ -229,6 +243,8 @@ def check(cfg: Config) -> None:
         if len(decays) != cfg.mbpo_layers + 1:
             raise ConfigError(f"mbpo_weight_decay needs one value per layer ({cfg.mbpo_layers + 1} for "
                               f"mbpo_layers={cfg.mbpo_layers}), got {len(decays)}")
+    if cfg.abar_noise < 0 or cfg.t1_fraction < 0:
+        raise ConfigError("abar_noise and t1_fraction must be >= 0")
     if cfg.alpha_init <= 0:
         raise ConfigError(f"alpha_init must be positive, got {cfg.alpha_init}")
     if cfg.warmup_steps < 0 or cfg.t1 <= 0:

@@ -53,10 +53,10 @@ class Trainer:
         self.run_dir = Path(run_dir)
         self.ckpt_path = self.run_dir / "checkpoint" / "state.pt"
         seed_everything(cfg.seed)
-        self.env = make_env(cfg.env)
+        self.env = make_env(cfg.env, **cfg.env_kwargs)
         obs_dim, act_dim = dims(self.env)
         self.act_dim = act_dim
-        self.runner = EpisodeRunner(cfg.env, max(cfg.eval_episodes, cfg.qbias_episodes))
+        self.runner = EpisodeRunner(cfg.env, max(cfg.eval_episodes, cfg.qbias_episodes), **cfg.env_kwargs)
         self.agent = agent_cls(cfg, obs_dim, act_dim)
         self.buffer = ReplayBuffer(obs_dim, act_dim, min(cfg.buffer_size, cfg.total_steps), cfg.device)
         self.rng = np.random.default_rng(cfg.seed)  # warm-up actions, policy samples, exploration noise

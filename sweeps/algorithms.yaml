@@ -35,6 +35,30 @@ mave-lin-q:
   ablation: action
 sac:
   agent: sac
+# The evidence grid's arms (issue 21, sweeps/grids/evidence.yaml): one reading or probe each.
+sac-squashed:        # SAC with standard SAC's tanh-squashed policy (Table 1 otherwise, alpha fixed)
+  agent: sac
+  policy: squashed
+mave-lin-squashed:   # mave-lin under the same policy: MAVE's effect free of the clipped Normal
+  agent: mave
+  k_schedule: linear
+  policy: squashed
+mave-lin-slow:       # mave-lin with T1 = T: k reaches 1 only at the end, as in the paper's first 0.5M steps
+  agent: mave
+  k_schedule: linear
+  t1_fraction: 1.0
+mave-lin-abar-noise: # mave-lin, a_bar = clip(a_bar + N(0, 0.2^2)) in the model half (the stall hypothesis)
+  agent: mave
+  k_schedule: linear
+  abar_noise: 0.2
+mave-offline-mid:    # mave-offline (literal k) whose off-line phase starts at T/2, from a policy that learned
+  agent: mave
+  offline_after_t1: true
+  t1_fraction: 0.5
+sac-offline-mid:     # its control: SAC whose interaction stops at T/2, updates going on over the buffer
+  agent: sac
+  offline_after_t1: true
+  t1_fraction: 0.5
 td3:
   agent: td3
 brac:
@@ -52,6 +76,7 @@ sac-ref:             # Haarnoja et al. 2018b as softlearning and SB3 run it
   explore_noise: 0.0    # SAC explores by its own samples only
 td3-ref:             # sfujim/TD3 main.py and TD3.py
   agent: td3
+  warmup_scale: 5       # main.py start_timesteps=25e3 uniform random steps: 5x the profile's warm-up
   tau_actor: 0.005
   explore_noise: 0.1
 mbpo-ref:            # jannerm/mbpo: examples/config/<task>/0.py, mbpo/models/constructor.py, bnn.py
@@ -65,6 +90,7 @@ mbpo-ref:            # jannerm/mbpo: examples/config/<task>/0.py, mbpo/models/co
   mbpo_hidden: 200      # Humanoid 400
   mbpo_layers: 4
   mbpo_activation: swish
+  mbpo_init: mbpo       # truncated normal, std 1/(2 sqrt(fan_in)), zero biases (mbpo/models/fc.py)
   mbpo_weight_decay: "0.000025,0.00005,0.000075,0.000075,0.0001"
   mbpo_bootstrap: true
   mbpo_best_snapshot: true
@@ -76,9 +102,13 @@ mbpo-ref:            # jannerm/mbpo: examples/config/<task>/0.py, mbpo/models/co
     Hopper-v5: {target_entropy: "-1"}
     HalfCheetah-v5: {target_entropy: "-3", updates_per_step: 40}
     Walker2d-v5: {target_entropy: "-3"}
-    Ant-v5: {target_entropy: "-4", mbpo_model_obs_dims: 27}
-    Humanoid-v5: {target_entropy: "-2", mbpo_model_obs_dims: 45, mbpo_hidden: 400, mbpo_train_every: 1000,
-                  mbpo_retain_epochs: 5, mbpo_rollouts_per_step: 100, mbpo_schedule: "20,300,1,25"}
+    # the authors' truncated tasks (mbpo/env/ant.py, humanoid.py): qpos[2:] and qvel only, for the
+    # policy, the critic and the model alike; gymnasium v5 builds that observation itself
+    Ant-v5: {target_entropy: "-4", env_kwargs: {include_cfrc_ext_in_observation: false}}
+    Humanoid-v5: {target_entropy: "-2", mbpo_hidden: 400, mbpo_train_every: 1000,
+                  mbpo_retain_epochs: 5, mbpo_rollouts_per_step: 100, mbpo_schedule: "20,300,1,25",
+                  env_kwargs: {include_cinert_in_observation: false, include_cvel_in_observation: false,
+                               include_qfrc_actuator_in_observation: false, include_cfrc_ext_in_observation: false}}
 # Stable-Baselines3's own implementations, with the settings of the -ref preset they check
 sb3-sac:
   agent: sb3-sac

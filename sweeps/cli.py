@@ -144,6 +144,27 @@ def plan_cost(args) -> None:
     print(cost.plan_text(list(p.configs.values()), jobs, rates))
 
 
+def terminals(runs: list[str]) -> None:
+    """`mave.diagnostics.measure_run` for each run folder; one line each."""
+    from mave.diagnostics import measure_run
+    failed = False
+    for run in runs:
+        try:
+            row = measure_run(Path(run))
+        except (ValueError, OSError) as err:
+            print(f"error: {err}", file=sys.stderr)
+            failed = True
+            continue
+        def share(x):
+            return "-" if x is None else f"{100 * x:.1f}%"
+        print(f"{run}: {row['terminal_transitions']} falls in the buffer at step {row['step']}; the rule calls "
+              f"s'_p alive on {share(row['alive_at_buffer_action'])} of them at the buffer's action, "
+              f"{share(row['alive_at_a_bar'])} at a_bar; it calls {share(row['terminal_at_buffer_action'])} "
+              "of the live transitions terminal")
+    if failed:
+        sys.exit(2)
+
+
 def main(argv: list[str] | None = None) -> None:
     from mave.errors import ConfigError, DivergedError, EnvError, RunFolderError
 
@@ -177,6 +198,9 @@ def main(argv: list[str] | None = None) -> None:
     p_plan = sub.add_parser("plan", help="what a sweep will cost, from make bench's record")
     p_plan.add_argument("--grid", default="figure2")
     add_sweep_args(p_plan)
+    p_term = sub.add_parser("terminals", help="how often the rule calls the model's s'_p alive on the "
+                            "buffer's falls, at a MAVE run's last checkpoint (writes model_terminals.csv)")
+    p_term.add_argument("runs", nargs="+", metavar="RUN_DIR")
     p_fig = sub.add_parser("figures", help="draw every figure from the CSVs there are; trains nothing")
     p_fig.add_argument("--results", default="results")
     p_fig.add_argument("--figures", default="paper_figures")
@@ -191,6 +215,8 @@ def main(argv: list[str] | None = None) -> None:
         return status(args)
     if args.verb == "plan":
         return plan_cost(args)
+    if args.verb == "terminals":
+        return terminals(args.runs)
     if args.verb == "figures":
         from analysis.report import main as render
         render(["--results", args.results, "--figures", args.figures]

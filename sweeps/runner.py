@@ -68,8 +68,11 @@ def plan(grid: str, profile: str, seeds: str | None = None, tasks: str | None = 
     seed_list = parse_seeds(seeds if seeds else scope.get("seeds", table["seeds"]))
     overrides = parse_set(sets or [])
     spec.check_writable(results)
+    # a grid's `seeds_of` narrows an algorithm to fewer seeds (the evidence grid's second tier)
+    narrowed = {a: set(parse_seeds(str(v))) for a, v in (table.get("seeds_of") or {}).items()}
     # seed outermost: a sweep stopped part-way holds every algorithm and task at its first seeds
-    jobs = [Job(a, t, s, profile) for s in seed_list for t in task_list for a in chosen]
+    jobs = [Job(a, t, s, profile) for s in seed_list for t in task_list for a in chosen
+            if a not in narrowed or s in narrowed[a]]
     # every config resolves, so no run fails on its settings half-way through
     configs = {job: spec.build_config(job.algo, job.env, job.seed, job.profile, None, overrides) for job in jobs}
     if not jobs:

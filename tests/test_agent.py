@@ -222,3 +222,25 @@ def test_next_action_at_predicted_draws_a_prime_at_the_predicted_state():
     default.critic_target.load_state_dict(agent.critic_target.state_dict())
     _, _, y_model_real_a, y_real_2 = default.critic_parts(b, 0.5)
     assert torch.equal(y_real, y_real_2) and not torch.allclose(y_model, y_model_real_a)
+
+
+def test_abar_noise_perturbs_a_bar_in_the_model_half_only():
+    """abar_noise=s: a_bar = clip(a_bar + N(0, s^2)) wherever the model half uses it (the current
+    Q and the model's s'_p, r_mu); the real half's target is unchanged."""
+    plain, noisy = make(MAVE, model_terminal="buffer"), make(MAVE, model_terminal="buffer", abar_noise=0.5)
+    b = batch()
+    torch.manual_seed(1)
+    q_on, q_buf, y_model, y_real = noisy.critic_parts(b, 0.5)
+    torch.manual_seed(1)
+    noise = torch.randn(len(b.s), ACT)
+    with torch.no_grad():
+        a_bar = (noisy.actor.sample(b.s)[0] + 0.5 * noise).clamp(-1.0, 1.0)
+        want_q = noisy.critic(b.s, a_bar)
+        s_p = b.s + noisy.transition(b.s, a_bar)[0]
+        a2, logp2 = noisy.actor.sample(b.s_next)
+        g, al = noisy.cfg.gamma, noisy.cfg.alpha
+        want_y = (noisy.reward(b.s, a_bar, s_p) + g * b.not_done * noisy.critic_target(s_p, a2).min(0).values
+                  - g * b.not_done * al * logp2)
+    assert torch.allclose(q_on, want_q, atol=1e-5) and torch.allclose(y_model, want_y, atol=1e-5)
+    p_on, _, p_model, p_real = plain.critic_parts(b, 0.5)
+    assert torch.equal(y_real, p_real) and not torch.allclose(q_on, p_on)

@@ -1,7 +1,9 @@
 """MBPO's distinctive parts: rollout schedule, elites, batch composition, terminations."""
+import math
+
 import torch
 
-from baselines.mbpo import MBPO, not_terminated, rollout_length, task_schedule
+from baselines.mbpo import GaussianEnsemble, MBPO, input_scale, not_terminated, rollout_length, task_schedule
 from mave.buffer import ReplayBuffer
 from mave.config import Config
 
@@ -78,31 +80,73 @@ def test_batch_is_five_percent_real():
     agent.model_buffer = model
     batch = agent.sample_batch(real, 256, torch.Generator().manual_seed(0))
     from_model = (batch.s == 7.0).all(-1)
-    assert len(batch.s) == 256 and int((~from_model).sum()) == round(0.05 * 256)
+    assert len(batch.s) == 256 and int((~from_model).sum()) == int(0.05 * 256)  # the authors' int(): 12
 
 
 # mbpo-ref: the authors' settings (DESIGN 6.18) ----------------------------------------------
 
-def test_mbpo_ref_models_the_authors_truncated_observation_and_the_policy_sees_all_of_it():
-    """Ant's first 27 dims are qpos[2:] and qvel, Humanoid's first 45 likewise: mbpo/env/ant.py,
-    humanoid.py. The ensemble takes those (and the action); the actor takes the whole observation."""
+def test_mbpo_ref_runs_the_authors_truncated_ant_and_humanoid():
+    """mbpo/env/ant.py, humanoid.py: the observation is qpos[2:] and qvel (27 and 45 dims), for the
+    policy, the critic and the model alike; gymnasium v5 builds it from mbpo-ref's env_kwargs."""
     import numpy as np
 
-    from mave.envs import make_env
+    from mave.envs import dims, make_env
     from sweeps.spec import build_config
-    for env_id, dims in (("Ant-v5", 27), ("Humanoid-v5", 45)):
-        env = make_env(env_id)
+    for env_id, n in (("Ant-v5", 27), ("Humanoid-v5", 45)):
+        cfg = build_config("mbpo-ref", env_id, 0, "smoke")
+        env = make_env(env_id, **cfg.env_kwargs)
         obs, _ = env.reset(seed=0)
         obs, *_ = env.step(env.action_space.sample())
         data = env.unwrapped.data
-        assert np.allclose(obs[:dims], np.concatenate([data.qpos.flat[2:], data.qvel.flat]))
-        cfg = build_config("mbpo-ref", env_id, 0, "smoke")
-        agent = MBPO(cfg, len(obs), env.action_space.shape[0])
-        assert agent.model_dims == dims
-        assert agent.ensemble.net.layers[0].weight.shape[1] == dims + env.action_space.shape[0]
-        assert agent.ensemble.out_dim == dims + 1
-        assert agent.actor.net.layers[0].weight.shape[1] == len(obs)
+        assert obs.shape == (n,)
+        assert np.allclose(obs, np.concatenate([data.qpos.flat[2:], data.qvel.flat]))
+        agent = MBPO(cfg, *dims(env))
+        assert agent.model_dims == n == agent.actor.net.layers[0].weight.shape[1]
+        assert agent.critic.net.layers[0].weight.shape[1] == n + env.action_space.shape[0]
+        assert build_config("mbpo", env_id, 0, "smoke").env_kwargs == {}  # Table 1's mbpo: the full task
         env.close()
+
+
+def test_rollout_schedule_counts_epochs_from_the_end_of_the_warm_up():
+    """The authors' epoch is 0 for the first 1,000 steps after the 5,000 exploration steps: at 30k
+    Ant's length is that of epoch 25 (2), not of epoch 30 (4); at 100k epoch 95 (23), not 100 (25)."""
+    agent = MBPO(Config(hidden=16, env="Ant-v5", warmup_steps=5000, mbpo_model_buffer="current",
+                        mbpo_max_model_buffer=0, mbpo_rollouts_per_step=2), OBS, ACT)
+    assert agent.epoch(5000) == 0 and agent.epoch(5999) == 0 and agent.epoch(6000) == 1
+    schedule = task_schedule("Ant-v5", "")
+    assert rollout_length(agent.epoch(30_000), schedule) == 2 and rollout_length(30, schedule) == 4
+    assert rollout_length(agent.epoch(100_000), schedule) == 23 and rollout_length(100, schedule) == 25
+    assert agent.model_buffer_capacity(30_000) == 2 * 1000 * 2  # the buffer follows the same length
+
+
+def test_mbpo_init_is_the_authors_truncated_normal_with_zero_biases():
+    torch.manual_seed(0)
+    ens = GaussianEnsemble(7, 11, 3, 200, 5, depth=4, activation="swish", init="mbpo")
+    for layer in ens.net.layers:
+        fan_in = layer.weight.shape[1]
+        std = 1 / (2 * math.sqrt(fan_in))
+        w = layer.weight.detach()
+        assert w.abs().max() <= 2 * std + 1e-7  # truncated at two stds
+        # a normal truncated at 2 sigma has std 0.8796 sigma
+        assert abs(w.std().item() / (0.8796 * std) - 1) < 0.05
+        assert torch.all(layer.bias == 0)
+    plain = GaussianEnsemble(7, 11, 3, 200, 5, depth=4)
+    assert not torch.all(plain.net.layers[0].bias == 0)
+
+
+def test_input_scaler_is_the_authors_population_std_with_constant_columns_left_alone():
+    x = torch.tensor([[1.0, 5.0, 0.0], [3.0, 5.0, 2.0], [5.0, 5.0, 4.0]])
+    mean, std = input_scale(x)
+    assert torch.allclose(mean, torch.tensor([3.0, 5.0, 2.0]))
+    assert torch.allclose(std, torch.tensor([math.sqrt(8 / 3), 1.0, math.sqrt(8 / 3)]))  # ddof 0; constant -> 1
+
+
+def test_td3_ref_takes_the_authors_25k_random_steps_scaled_with_the_profile():
+    from sweeps.spec import build_config
+    assert build_config("td3-ref", "Hopper-v5", 0, "paper").warmup_steps == 25_000  # main.py start_timesteps
+    assert build_config("td3-ref", "Hopper-v5", 0, "fidelity").warmup_steps == 5_000  # 5x its 1k
+    assert build_config("td3-ref", "Hopper-v5", 0, "smoke").warmup_steps == 300  # capped at half the run
+    assert build_config("td3", "Hopper-v5", 0, "paper").warmup_steps == 5_000
 
 
 def test_truncated_model_predicts_its_dims_and_carries_the_rest():

@@ -55,12 +55,13 @@ def test_reference_presets_change_only_their_authors_settings():
     def diff(a, b, env="Hopper-v5"):
         x, y = build_config(a, env, 0, "smoke").to_dict(), build_config(b, env, 0, "smoke").to_dict()
         return {k: x[k] for k in x if x[k] != y[k]}
-    assert diff("td3-ref", "td3") == {"algo": "td3-ref", "tau_actor": 0.005, "explore_noise": 0.1}
+    assert diff("td3-ref", "td3") == {"algo": "td3-ref", "tau_actor": 0.005, "explore_noise": 0.1,
+                                      "warmup_scale": 5.0, "warmup_steps": 300}
     assert diff("sac-ref", "sac") == {"algo": "sac-ref", "policy": "squashed", "alpha_tuning": "auto",
                                       "explore_noise": 0.0}
     # each SB3 reference carries the settings of the -ref preset it checks
     assert set(diff("sb3-sac", "sac-ref")) == {"algo", "agent"}
-    assert set(diff("sb3-td3", "td3-ref")) == {"algo", "agent"}
+    assert set(diff("sb3-td3", "td3-ref")) == {"algo", "agent", "warmup_scale", "warmup_steps"}
     # a preset's per-task entries and a profile's merge: Hopper keeps the profile's T1
     hopper = build_config("mbpo-ref", "Hopper-v5", 0, "smoke")
     assert hopper.t1 == 100 and hopper.target_entropy == "-1" and hopper.updates_per_step == 20
@@ -68,7 +69,9 @@ def test_reference_presets_change_only_their_authors_settings():
     assert cheetah.updates_per_step == 40 and cheetah.target_entropy == "-3" and cheetah.t1 == 200
     humanoid = build_config("mbpo-ref", "Humanoid-v5", 0, "paper")
     assert (humanoid.mbpo_hidden, humanoid.mbpo_train_every, humanoid.mbpo_retain_epochs,
-            humanoid.mbpo_schedule, humanoid.mbpo_model_obs_dims) == (400, 1000, 5, "20,300,1,25", 45)
+            humanoid.mbpo_schedule, humanoid.mbpo_model_obs_dims) == (400, 1000, 5, "20,300,1,25", 0)
+    assert humanoid.env_kwargs == {f"include_{x}_in_observation": False
+                                   for x in ("cinert", "cvel", "qfrc_actuator", "cfrc_ext")}
 
 
 def test_mave_lin_presets_differ_from_mave_only_in_k_and_the_literal_ablations_survive():
@@ -226,3 +229,21 @@ def test_a_compiled_run_without_a_cxx_compiler_is_refused_at_plan_time(monkeypat
     assert build_config("sb3-sac", "Hopper-v5", 0, "paper").agent == "sb3-sac"  # SB3 never compiles
     monkeypatch.setattr(mave.config.shutil, "which", lambda name: f"/usr/bin/{name}")
     assert build_config("sac", "Hopper-v5", 0, "paper").compile == "default"
+
+
+def test_evidence_grid_runs_tier_two_on_fewer_seeds_seed_first(tmp_path):
+    p = plan("evidence", "evidence", None, None, None, [], tmp_path)
+    runs = {(j.algo, j.seed) for j in p.jobs}
+    tier1 = ("sac", "mave-lin", "sac-squashed", "mave-lin-squashed")
+    assert {s for a, s in runs if a in tier1} == set(range(5))
+    assert {s for a, s in runs if a == "mbpo"} == {0, 1, 2} and ("td3", 3) not in runs
+    assert len(p.jobs) == 4 * 5 + 12 * 3 and {j.env for j in p.jobs} == {"Hopper-v5"}
+    seeds = [j.seed for j in p.jobs]
+    assert seeds == sorted(seeds) and p.jobs[15].algo == "mbpo"  # seed first; mbpo last in a seed
+    cfg = {j.algo: p.configs[j] for j in p.jobs if j.seed == 0}
+    assert cfg["mave-lin"].t1 == 16667 and cfg["mave-lin-slow"].t1 == 100_000  # T/6, and T1 = T
+    assert cfg["mave-offline-mid"].t1 == cfg["sac-offline-mid"].t1 == 50_000
+    assert cfg["mave-offline-mid"].offline_after_t1 and cfg["mave-offline-mid"].k_schedule == "paper"
+    assert cfg["mave-lin-abar-noise"].abar_noise == 0.2 and cfg["mave-lin-squashed"].policy == "squashed"
+    assert (cfg["sac"].total_steps, cfg["sac"].eval_interval, cfg["sac"].eval_episodes,
+            cfg["sac"].warmup_steps, cfg["sac"].hidden, cfg["sac"].batch_size) == (100_000, 1000, 10, 5000, 256, 256)

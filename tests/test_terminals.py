@@ -64,3 +64,30 @@ def test_rule_agrees_with_the_environment_on_real_transitions():
                 break
     env.close()
     assert seen[False] == 5 and seen[True] > 20
+
+
+def test_model_terminal_calls_count_the_falls_the_rule_calls_alive():
+    """A transition model that predicts s'_p = s: of the buffer's terminal rows, those whose s has
+    z > 0.7 (and a small angle) are called alive; live rows with z <= 0.7 are called terminal."""
+    import torch
+
+    from mave.agent import MAVE
+    from mave.buffer import ReplayBuffer
+    from mave.config import Config
+    from mave.diagnostics import model_terminal_calls
+
+    torch.manual_seed(0)
+    agent = MAVE(Config(hidden=16, env="Hopper-v5"), 11, 3)
+    with torch.no_grad():
+        for p in agent.transition.parameters():
+            p.zero_()
+    buf = ReplayBuffer(11, 3, 16)
+    heights = [0.5, 0.6, 1.2, 1.3, 1.25, 0.65, 1.1, 1.0]  # the first four rows fell
+    for i, z in enumerate(heights):
+        s = [z] + [0.0] * 10
+        buf.add(s, [0.0] * 3, 0.0, s, terminated=i < 4)
+    out = model_terminal_calls(agent, buf)
+    assert out["terminal_transitions"] == 4 and out["live_transitions"] == 4
+    assert out["alive_at_buffer_action"] == 0.5  # z 1.2 and 1.3: falls the model's s'_p misses
+    assert out["alive_at_a_bar"] == 0.5  # s'_p = s whatever the action
+    assert out["terminal_at_buffer_action"] == 0.25  # z 0.65

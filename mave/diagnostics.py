@@ -1,0 +1,71 @@
+"""Measurements of a trained MAVE run read off its last checkpoint (agent and replay buffer).
+
+`model_terminal_calls`: on the buffer's terminal transitions, how often the task's termination
+rule calls the model's s'_p alive (DESIGN 6.6). Where it does, the model half of Eq. (12)-(14)
+bootstraps through a fall and the fall's penalty vanishes from the target where it matters.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+
+from . import runlog
+from .agent import MAVE
+from .buffer import ReplayBuffer
+from .config import Config
+from .envs import dims, make_env
+from .loop import read_checkpoint
+
+COLUMNS = ["terminal_transitions", "alive_at_buffer_action", "alive_at_a_bar",
+           "live_transitions", "terminal_at_buffer_action", "step"]
+
+
+@torch.no_grad()
+def model_terminal_calls(agent: MAVE, buffer: ReplayBuffer) -> dict:
+    """Fractions of the rule's calls on s'_p = s + p(s, a):
+    - alive_at_buffer_action: the buffer's terminal rows whose s'_p, at the buffer's own action,
+      the rule calls alive (the model missed a fall it was trained on);
+    - alive_at_a_bar: the same rows at a_bar ~ pi(.|s), the action the target uses;
+    - terminal_at_buffer_action: the live rows whose s'_p the rule calls terminal (false falls).
+    """
+    if agent.alive is None:
+        raise ValueError(f"{agent.cfg.env} has no termination rule here (or model_terminal=buffer)")
+    n = buffer.size
+    s, a, done = buffer.s[:n], buffer.a[:n], buffer.not_done[:n] == 0
+
+    def alive(actions: torch.Tensor) -> torch.Tensor:
+        return agent.alive(agent.predict_next_state(s, actions))
+    at_a, at_bar = alive(a), alive(agent.actor.sample(s)[0])
+    terminal, live = int(done.sum()), int((~done).sum())
+    return {"terminal_transitions": terminal, "live_transitions": live,
+            "alive_at_buffer_action": float(at_a[done].float().mean()) if terminal else None,
+            "alive_at_a_bar": float(at_bar[done].float().mean()) if terminal else None,
+            "terminal_at_buffer_action": float((~at_a[~done]).float().mean()) if live else None}
+
+
+def measure_run(run_dir: Path) -> dict:
+    """`model_terminal_calls` at a MAVE run's newest checkpoint, written to its model_terminals.csv."""
+    run_dir = Path(run_dir)
+    settings = runlog.read_config(run_dir)
+    if settings is None:
+        raise ValueError(f"{run_dir} has no config.json")
+    cfg = Config(**settings)
+    if cfg.agent != "mave":
+        raise ValueError(f"{run_dir} is a {cfg.agent} run; the measurement needs MAVE's model")
+    path = run_dir / "checkpoint" / "state.pt"
+    if not path.exists():
+        raise ValueError(f"{run_dir} has no checkpoint to read the model and buffer from")
+    state = read_checkpoint(path)
+    env = make_env(cfg.env, **cfg.env_kwargs)
+    obs_dim, act_dim = dims(env)
+    env.close()
+    torch.manual_seed(cfg.seed)  # a_bar's draw
+    agent = MAVE(cfg, obs_dim, act_dim)
+    agent.load_state_dict(state["agent"])
+    buffer = ReplayBuffer(obs_dim, act_dim, min(cfg.buffer_size, cfg.total_steps))
+    buffer.load_state_dict(state["buffer"])
+    row = {**model_terminal_calls(agent, buffer), "step": state["t"]}
+    out = ",".join(COLUMNS) + "\n" + ",".join(runlog.format_cell(row[c]) for c in COLUMNS) + "\n"
+    runlog.atomic_write(run_dir / "model_terminals.csv", out)
+    return row

@@ -77,7 +77,8 @@ validate: install
 # docs/REPRODUCTION.md's fidelity measurements (about 3 hours on 2 cores), then their report
 fidelity: install
 	-@$(VENV)/bin/mave readings fidelity --jobs "$(JOBS)" --results "$(RESULTS)"
-	@$(PY) -m analysis.fidelity --results "$(RESULTS)/fidelity" --figures "$(FIGURES)/fidelity"
+	-@$(VENV)/bin/mave terminals $$(ls -d "$(RESULTS)"/fidelity/*/fidelity/mave-lin/*/seed_* 2>/dev/null) >/dev/null
+	@$(PY) -m analysis.fidelity --results "$(RESULTS)/fidelity" --figures "$(FIGURES)/fidelity" --biased docs/fidelity-biased
 
 # what a sweep has done (every run folder of PROFILE; GRID=figure2 also counts its missing runs)
 GRID ?=

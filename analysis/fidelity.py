@@ -2,6 +2,8 @@
 
 RESULTS/<reading>/fidelity/<algo>/<env>/seed_<n>/ holds one reading's runs (sweeps/readings/
 fidelity.yaml). Only complete runs (with DONE) count; the others are listed as unfinished.
+`--biased DIR` adds a record measured before the exact entropy gradient (docs/fidelity-biased/):
+its arms are shown beside the new ones, each reading prefixed `biased:`, never pooled with them.
 """
 from __future__ import annotations
 
@@ -22,27 +24,54 @@ from .validation import difference_ci
 PROFILE = "fidelity"
 BEGIN, END = "<!-- fidelity:begin -->", "<!-- fidelity:end -->"
 # (reading, algo) of each arm, and the pairs compared: (arm, against, what the pair asks)
-BASE = ("default", "sac")
+BASE, MAVE_BASE = ("default", "sac"), ("default", "mave-lin")
+BIASED = "biased:"  # the reading prefix of the record measured with the old entropy gradient
 PAIRS = [(("squashed", "sac"), BASE, "the paper's policy against standard SAC's squashed one"),
          (("sigmoid", "sac"), BASE, "the two trainable-std readings (sigmoid against clip_logprob)"),
          (("default", "mave-lin"), BASE, "mave-lin (Eq. 12 as written, a' at s') against sac"),
+         (("squashed", "mave-lin"), ("squashed", "sac"), "mave-lin against sac, both with the squashed policy"),
+         (("squashed", "mave-lin"), MAVE_BASE, "mave-lin: the squashed policy against the paper's"),
+         (("model-terminal-buffer", "mave-lin"), MAVE_BASE,
+          "mave-lin: the model half masked by the buffer's flag, not the rule on s'_p"),
+         (("transition-sample", "mave-lin"), MAVE_BASE, "mave-lin: s'_p sampled from the transition's Gaussian"),
          (("blend", "mave-lin"), BASE, "mave-lin, blend of squared losses, a' at s'"),
          (("a-at-pred", "mave-lin"), BASE, "mave-lin, Eq. 12 as written, a' at s'_p"),
          (("blend-a-at-pred", "mave-lin"), BASE, "mave-lin, blend, a' at s'_p")]
 STD_STEPS = [1000, 5000, 10000, 20000, 30000]
 
 
-def load(results: Path) -> tuple[pd.DataFrame, list[str]]:
-    """Every complete run of every reading, with a `reading` column; and the unfinished ones."""
+def load(results: Path, prefix: str = "") -> tuple[pd.DataFrame, list[str]]:
+    """Every complete run of every reading, with a `reading` column (prefixed), and with
+    `falls_alive` / `falls_alive_abar` from the run's model_terminals.csv where `mave terminals`
+    wrote one; and the unfinished runs."""
     frames, unfinished = [], []
     for folder in sorted(p for p in Path(results).iterdir() if p.is_dir()) if Path(results).is_dir() else []:
         df = load_runs(folder, PROFILE)
         for (algo, env, seed), run in df.groupby(["algo", "env", "seed"]):
-            if (folder / PROFILE / algo / env / f"seed_{seed}" / "DONE").exists():
-                frames.append(run.assign(reading=folder.name))
+            run_dir = folder / PROFILE / algo / env / f"seed_{seed}"
+            if (run_dir / "DONE").exists():
+                frames.append(run.assign(reading=prefix + folder.name, **terminal_calls(run_dir)))
             else:
-                unfinished.append(f"{folder.name}/{algo}/{env}/seed_{seed} (last step {run['step'].max()})")
+                unfinished.append(f"{prefix}{folder.name}/{algo}/{env}/seed_{seed} (last step {run['step'].max()})")
     return (pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()), unfinished
+
+
+def terminal_calls(run_dir: Path) -> dict:
+    """The share of the buffer's falls whose s'_p the rule calls alive (mave.diagnostics), or NaN."""
+    path = run_dir / "model_terminals.csv"
+    if not path.exists():
+        return {"falls_alive": np.nan, "falls_alive_abar": np.nan}
+    row = pd.read_csv(path).iloc[0]
+    return {"falls_alive": row["alive_at_buffer_action"], "falls_alive_abar": row["alive_at_a_bar"]}
+
+
+def load_all(results: Path, biased: Path | None) -> tuple[pd.DataFrame, list[str]]:
+    """The record, and beside it the biased-gradient record, if given."""
+    df, unfinished = load(results)
+    if biased is not None:
+        old, old_unfinished = load(biased, BIASED)
+        df, unfinished = pd.concat([df, old], ignore_index=True), unfinished + old_unfinished
+    return df, unfinished
 
 
 def finals(df: pd.DataFrame) -> pd.DataFrame:
@@ -56,7 +85,8 @@ def finals(df: pd.DataFrame) -> pd.DataFrame:
         rows.append({"reading": reading, "algo": algo, "env": env, "seed": seed,
                      "final_return": f["final_return"], "auc": float(run["return_mean"].mean()),
                      "q_bias": last("q_bias"), "model_state_mse": last("model_state_mse"),
-                     "model_reward_mse": last("model_reward_mse"), "policy_std": last("policy_std")})
+                     "model_reward_mse": last("model_reward_mse"), "policy_std": last("policy_std"),
+                     "falls_alive": run["falls_alive"].iloc[0], "falls_alive_abar": run["falls_alive_abar"].iloc[0]})
     return pd.DataFrame(rows)
 
 
@@ -71,14 +101,25 @@ def arms_table(f: pd.DataFrame) -> pd.DataFrame:
                      "final return, per seed": ", ".join(f"{x:.0f}" for x in g["final_return"]),
                      "final mean": g["final_return"].mean(), "curve mean (AUC/T)": g["auc"].mean(),
                      "q_bias": g["q_bias"].mean(), "state MSE": g["model_state_mse"].mean(),
-                     "reward MSE": g["model_reward_mse"].mean(), "policy std": g["policy_std"].mean()})
+                     "reward MSE": g["model_reward_mse"].mean(), "policy std": g["policy_std"].mean(),
+                     "falls called alive (a / a_bar)": falls(g)})
     return pd.DataFrame(rows)
 
 
+def falls(g: pd.DataFrame) -> str:
+    """Mean share of the buffer's falls the rule calls alive, at the buffer's action and at a_bar."""
+    if g["falls_alive"].isna().all():
+        return ""
+    return f"{100 * g['falls_alive'].mean():.0f}% / {100 * g['falls_alive_abar'].mean():.0f}%"
+
+
 def pairs_table(f: pd.DataFrame) -> pd.DataFrame:
+    """Each pair of PAIRS within the record, and within the biased record where it holds both arms."""
     rows = []
+    both = [(a, b, what) for a, b, what in PAIRS]
+    both += [((BIASED + a[0], a[1]), (BIASED + b[0], b[1]), what + " (biased gradient)") for a, b, what in PAIRS]
     for env in sorted(f["env"].unique()):
-        for a, b, what in PAIRS:
+        for a, b, what in both:
             x, y = arm(f, env, a)["final_return"].to_numpy(), arm(f, env, b)["final_return"].to_numpy()
             if len(x) == 0 or len(y) == 0:
                 continue
@@ -92,11 +133,13 @@ def pairs_table(f: pd.DataFrame) -> pd.DataFrame:
 
 
 def std_table(df: pd.DataFrame) -> pd.DataFrame:
-    """The default policy's std over training: mean over seeds [min, max] at a few steps."""
+    """The default policy's std over training, in sac and mave-lin, in each record: mean over
+    seeds [min, max] at a few steps."""
     rows = []
-    here = df[(df["reading"].str.startswith("default")) & (df["algo"] == "sac")]
-    for env, g in here.groupby("env"):
-        row = {"env": env, "seeds": g["seed"].nunique()}
+    default = df["reading"].str.replace(BIASED, "", regex=False).str.startswith("default")
+    here = df[default & df["algo"].isin(["sac", "mave-lin"])]
+    for (reading, algo, env), g in here.groupby(["reading", "algo", "env"]):
+        row = {"reading": reading, "algo": algo, "env": env, "seeds": g["seed"].nunique()}
         for step in STD_STEPS:
             v = g[g["step"] == step]["policy_std"].dropna()
             row[f"step {step}"] = f"{v.mean():.3f} [{v.min():.3f}, {v.max():.3f}]" if len(v) else ""
@@ -136,8 +179,8 @@ def curves(df: pd.DataFrame, out: Path) -> list[Path]:
     return figures.save(fig, out, "fidelity")
 
 
-def section(results: Path, command: str) -> str:
-    df, unfinished = load(results)
+def section(results: Path, command: str, biased: Path | None = None) -> str:
+    df, unfinished = load_all(results, biased)
     if df.empty:
         raise ValueError(f"no complete fidelity runs under {results}; run `make fidelity` first")
     f = finals(df)
@@ -149,11 +192,18 @@ def section(results: Path, command: str) -> str:
             "of evaluations. Intervals: percentile bootstrap of the difference of means, 50,000 "
             "resamples, seeds resampled within each arm. With 3 seeds an arm has only 10 distinct "
             "resamples, so an interval that excludes 0 is weak evidence and one that covers it says little.", "",
-            "### The default policy's std over training (sac, std_bound=clip_logprob)", "",
+            "Readings prefixed `biased:` are the record measured before the exact entropy gradient "
+            "(docs/fidelity-biased/): the actor then followed the pathwise gradient of the sampled "
+            "clipped log-prob. `squashed` sac and `sigmoid` sac never used that log-prob, so their "
+            "runs are unchanged by the fix and carried over.", "",
+            "### The default policy's std over training (std_bound=clip_logprob)", "",
             markdown(std_table(df)), "",
             "### Every arm", "",
             "q_bias, the model errors and the std are each run's last measured values, averaged over "
-            "seeds; model errors are on stochastic-policy transitions (per state element for the state).", "",
+            "seeds; model errors are on stochastic-policy transitions (per state element for the state). "
+            "Falls called alive: of the buffer's terminal transitions at the run's last checkpoint, the "
+            "share whose s'_p = s + p(s, a) the termination rule calls alive, at the buffer's action a "
+            "and at a_bar ~ pi (`mave terminals`).", "",
             markdown(arms_table(f), 3), "",
             "### Pairs", "", markdown(pairs_table(f)), ""]
     if unfinished:
@@ -162,9 +212,9 @@ def section(results: Path, command: str) -> str:
     return "\n".join(text)
 
 
-def write(results: Path, doc: Path, figures_out: Path, command: str) -> None:
-    """Replace the marked section of `doc` (appended if absent) and draw the curves."""
-    new = section(results, command)
+def write(results: Path, doc: Path, figures_out: Path, command: str, biased: Path | None = None) -> None:
+    """Replace the marked section of `doc` (appended if absent) and draw the curves (the record's own)."""
+    new = section(results, command, biased)
     text = doc.read_text() if doc.exists() else ""
     if BEGIN in text and END in text:
         text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), lambda _: new, text, flags=re.S)
@@ -181,9 +231,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--results", default="results/fidelity")
     parser.add_argument("--doc", default="docs/REPRODUCTION.md")
     parser.add_argument("--figures", default="paper_figures/fidelity")
+    parser.add_argument("--biased", default=None, help="the record measured with the biased entropy gradient")
     args = parser.parse_args(argv)
     try:
-        write(Path(args.results), Path(args.doc), Path(args.figures), "make fidelity")
+        write(Path(args.results), Path(args.doc), Path(args.figures), "make fidelity",
+              Path(args.biased) if args.biased else None)
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)

@@ -360,14 +360,26 @@ def test_fidelity_report_counts_complete_runs_and_names_a_clear_gap(tmp_path):
     for reading, algo, level in (("default", "sac", 1000.0), ("squashed", "sac", 1000.0),
                                  ("default", "mave-lin", 100.0)):
         for seed in range(3):
-            write_run(tmp_path / reading, algo, "Hopper-v5", seed, steps,
+            write_run(tmp_path / "record" / reading, algo, "Hopper-v5", seed, steps,
                       [level + 10 * seed] * 5, profile="fidelity", policy_std=[0.7, 0.5, 0.4, 0.3, 0.3])
-    write_run(tmp_path / "blend", "mave-lin", "Hopper-v5", 0, steps[:2], [5.0, 6.0], profile="fidelity",
+    write_run(tmp_path / "record" / "blend", "mave-lin", "Hopper-v5", 0, steps[:2], [5.0, 6.0], profile="fidelity",
               done=False)
+    run = tmp_path / "record" / "default" / "fidelity" / "mave-lin" / "Hopper-v5" / "seed_0"
+    (run / "model_terminals.csv").write_text("terminal_transitions,alive_at_buffer_action,alive_at_a_bar,"
+                                             "live_transitions,terminal_at_buffer_action,step\n40,0.25,0.5,900,0.01,25000\n")
+    biased = tmp_path / "old"
+    for algo, level in (("sac", 500.0), ("mave-lin", 480.0)):
+        for seed in range(3):
+            write_run(biased / "default", algo, "Hopper-v5", seed, steps, [level + seed] * 5, profile="fidelity")
     doc = tmp_path / "REPRODUCTION.md"
     doc.write_text("# head\n\n" + fidelity.BEGIN + "\nold\n" + fidelity.END + "\n\ntail\n")
-    fidelity.write(tmp_path, doc, tmp_path / "figs", "make fidelity")
+    fidelity.write(tmp_path / "record", doc, tmp_path / "figs", "make fidelity", biased)
     text = doc.read_text()
+    # the biased record: its own rows and pairs, labelled, never pooled with the new record's
+    old_pair = [line for line in text.splitlines() if line.startswith("| Hopper-v5 | mave-lin [biased:default]")]
+    assert len(old_pair) == 1 and "(biased gradient)" in old_pair[0] and "-20.0" in old_pair[0]
+    arm_rows = [line for line in text.splitlines() if line.startswith("| Hopper-v5 | default | mave-lin |")]
+    assert len(arm_rows) == 1 and "25% / 50%" in arm_rows[0]  # the falls the rule calls alive
     assert text.startswith("# head") and text.rstrip().endswith("tail") and "old" not in text
     pairs = [line for line in text.splitlines() if line.startswith("| Hopper-v5 | mave-lin [default]")]
     assert len(pairs) == 1 and "| lower |" in pairs[0] and "-900.0" in pairs[0]

@@ -40,7 +40,7 @@ SWEEP_ARGS = --profile "$(PROFILE)" $(if $(SEEDS),--seeds "$(SEEDS)") $(if $(TAS
 # figures take PROFILE only when it was given; else the one profile the results hold
 PROFILE_GIVEN = $(if $(filter command line environment,$(origin PROFILE)),--profile "$(PROFILE)")
 
-.PHONY: install test test-fast run figures figure2 ablations figure2-ref validate bench fidelity status plan
+.PHONY: install test test-fast run figures figure2 ablations figure2-ref validate bench fidelity evidence claims status plan
 
 install: $(VENV)/.installed
 
@@ -79,6 +79,19 @@ fidelity: install
 	-@$(VENV)/bin/mave readings fidelity --jobs "$(JOBS)" --results "$(RESULTS)"
 	-@$(VENV)/bin/mave terminals $$(ls -d "$(RESULTS)"/fidelity/*/fidelity/mave-lin/*/seed_* 2>/dev/null) >/dev/null
 	@$(PY) -m analysis.fidelity --results "$(RESULTS)/fidelity" --figures "$(FIGURES)/fidelity" --biased docs/fidelity-biased
+
+# the evidence (issue 21, sweeps/grids/evidence.yaml, about 11 h of 2 cores): train what is missing into
+# RESULTS, copy every finished run into docs/evidence (never a checkpoint), redraw its figures and claims
+EVIDENCE ?= docs/evidence
+evidence: install
+	-@$(VENV)/bin/mave sweep evidence --profile evidence --jobs "$(JOBS)" --results "$(RESULTS)" --figures "$(FIGURES)/evidence"
+	@$(PY) -c "from analysis.load import copy_record; print(copy_record('$(RESULTS)', '$(EVIDENCE)', 'evidence', done_only=True), 'finished runs in $(EVIDENCE)')"
+	@$(PY) -m analysis --results "$(EVIDENCE)" --figures "$(FIGURES)/evidence" --profile evidence
+	@$(PY) -m analysis.claims --results "$(EVIDENCE)" --doc docs/CLAIMS.md --bench docs/BENCHMARKS.json
+
+# docs/CLAIMS.md's generated table, from the committed evidence record and the bench record; trains nothing
+claims: install
+	@$(PY) -m analysis.claims --results "$(EVIDENCE)" --doc docs/CLAIMS.md --bench docs/BENCHMARKS.json
 
 # what a sweep has done (every run folder of PROFILE; GRID=figure2 also counts its missing runs)
 GRID ?=

@@ -19,7 +19,6 @@ import pandas as pd
 from . import figures, stats
 from .load import load_runs, run_versions
 from .report import markdown
-from .validation import difference_ci
 
 PROFILE = "fidelity"
 BEGIN, END = "<!-- fidelity:begin -->", "<!-- fidelity:end -->"
@@ -78,12 +77,14 @@ def finals(df: pd.DataFrame) -> pd.DataFrame:
     """Per run: final return (last 10% of evaluations), mean return over all (area under the
     curve over steps), and the last q_bias, model errors and policy std measured."""
     rows = []
+    areas = {(r.reading, r.algo, r.env, r.seed): r.auc for reading, g in df.groupby("reading")
+             for r in stats.curve_areas(g).assign(reading=reading).itertuples()}
     for (reading, algo, env, seed), run in df.groupby(["reading", "algo", "env", "seed"]):
         run = run.sort_values("step")
         last = lambda col: run[col].dropna().iloc[-1] if run[col].notna().any() else np.nan  # noqa: E731
         f = stats.final_returns(run.assign(profile=PROFILE)).iloc[0]
         rows.append({"reading": reading, "algo": algo, "env": env, "seed": seed,
-                     "final_return": f["final_return"], "auc": float(run["return_mean"].mean()),
+                     "final_return": f["final_return"], "auc": areas[(reading, algo, env, seed)],
                      "q_bias": last("q_bias"), "model_state_mse": last("model_state_mse"),
                      "model_reward_mse": last("model_reward_mse"), "policy_std": last("policy_std"),
                      "falls_alive": run["falls_alive"].iloc[0], "falls_alive_abar": run["falls_alive_abar"].iloc[0]})
@@ -99,7 +100,7 @@ def arms_table(f: pd.DataFrame) -> pd.DataFrame:
     for (env, reading, algo), g in f.groupby(["env", "reading", "algo"]):
         rows.append({"env": env, "reading": reading, "algo": algo, "runs": len(g),
                      "final return, per seed": ", ".join(f"{x:.0f}" for x in g["final_return"]),
-                     "final mean": g["final_return"].mean(), "curve mean (AUC/T)": g["auc"].mean(),
+                     "final mean": g["final_return"].mean(), "AUC": g["auc"].mean(),
                      "q_bias": g["q_bias"].mean(), "state MSE": g["model_state_mse"].mean(),
                      "reward MSE": g["model_reward_mse"].mean(), "policy std": g["policy_std"].mean(),
                      "falls called alive (a / a_bar)": falls(g)})
@@ -123,7 +124,7 @@ def pairs_table(f: pd.DataFrame) -> pd.DataFrame:
             x, y = arm(f, env, a)["final_return"].to_numpy(), arm(f, env, b)["final_return"].to_numpy()
             if len(x) == 0 or len(y) == 0:
                 continue
-            lo, hi = difference_ci(x, y, reps=50_000)
+            lo, hi = stats.difference_ci(x, y)
             sign = "lower" if hi < 0 else ("higher" if lo > 0 else "interval covers 0")
             xa, ya = arm(f, env, a)["auc"].to_numpy(), arm(f, env, b)["auc"].to_numpy()
             rows.append({"env": env, "arm": f"{a[1]} [{a[0]}]", "against": f"{b[1]} [{b[0]}]", "asks": what,
@@ -189,7 +190,7 @@ def section(results: Path, command: str, biased: Path | None = None) -> str:
             f"({platform.machine()}, {os.cpu_count()} cores; {versions}). Profile `fidelity` "
             "(sweeps/profiles/fidelity.yaml): 30k steps, Table 1's nets, warm-up 1k, T1 = 5k on Hopper, "
             "5 deterministic evaluation episodes every 1k steps; final return = mean over the last 10% "
-            "of evaluations. Intervals: percentile bootstrap of the difference of means, 50,000 "
+            "of evaluations; AUC: " + stats.AUC_WORDS + " Intervals: percentile bootstrap of the difference of means, 50,000 "
             "resamples, seeds resampled within each arm. With 3 seeds an arm has only 10 distinct "
             "resamples, so an interval that excludes 0 is weak evidence and one that covers it says little.", "",
             "Readings prefixed `biased:` are the record measured before the exact entropy gradient "

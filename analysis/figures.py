@@ -26,6 +26,11 @@ FIGURE2 = ["mave-lin", "mave", "mave-lin-offline", "mave-offline", "sac", "td3",
 FIGURE2_REF = ["mave-lin", "mave", "sac-ref", "td3-ref", "brac", "mbpo-ref"]
 FIGURE4 = ["mave-lin", "mave-lin-r", "mave-lin-p", "mave-lin-q", "mave", "mave-r", "mave-p", "mave-q"]
 MECHANISM = ["mave-lin", "mave", "sac"]
+# the evidence profile's arms (sweeps/grids/evidence.yaml): Figure 2's layout, the probes of
+# MAVE's plateau, and the mechanism with both policies
+EVIDENCE_FIGURE2 = ["mave-lin", "mave", "mave-offline-mid", "sac", "sac-offline-mid", "td3", "brac", "mbpo", "sac-ref"]
+EVIDENCE_PROBES = ["sac", "mave-lin", "sac-squashed", "mave-lin-squashed", "mave-lin-slow", "mave-lin-abar-noise"]
+EVIDENCE_MECHANISM = ["mave-lin", "mave-lin-squashed", "mave", "sac", "sac-squashed"]
 READINGS = "solid: k = t/T1 (mave-lin); dashed: k = 1 - eta^t, the literal Table 1 reading (mave)"
 # Okabe & Ito (2008); algorithms that never share a figure may share a colour
 OKABE_ITO = {"vermillion": "#D55E00", "orange": "#E69F00", "blue": "#0072B2", "green": "#009E73",
@@ -36,6 +41,9 @@ COLORS = {"mave": OKABE_ITO["vermillion"], "mave-offline": OKABE_ITO["orange"], 
           "sac-ref": OKABE_ITO["sky"], "td3-ref": OKABE_ITO["green"], "mbpo-ref": OKABE_ITO["black"],
           "sb3-sac": OKABE_ITO["grey"], "sb3-td3": OKABE_ITO["grey"]}
 COLORS.update({f"mave-lin{name[4:]}": COLORS[name] for name in list(COLORS) if name.startswith("mave")})
+COLORS.update({"sac-squashed": COLORS["sac"], "mave-lin-squashed": COLORS["mave"], "mave-lin-slow": OKABE_ITO["orange"],
+               "mave-lin-abar-noise": OKABE_ITO["green"], "mave-offline-mid": OKABE_ITO["orange"],
+               "sac-offline-mid": OKABE_ITO["grey"]})
 LABELS = {"mave": "MAVE", "mave-offline": "MAVE-P (off-line after T1)", "sac": "SAC", "td3": "TD3",
           "brac": "BRAC", "mbpo": "MBPO", "mave-r": "MAVE-R", "mave-p": "MAVE-P", "mave-q": "MAVE-Q",
           "sb3-sac": "SB3 SAC", "sb3-td3": "SB3 TD3", "sac-ref": "SAC (authors' settings)",
@@ -43,11 +51,17 @@ LABELS = {"mave": "MAVE", "mave-offline": "MAVE-P (off-line after T1)", "sac": "
 for _name in [n for n in LABELS if n.startswith("mave")]:
     LABELS[f"mave-lin{_name[4:]}"] = LABELS[_name] + ", k=t/T1"
     LABELS[_name] += ", k=1-eta^t"
+LABELS.update({"sac-squashed": "SAC, squashed policy", "mave-lin-squashed": "MAVE, k=t/T1, squashed policy",
+               "mave-lin-slow": "MAVE, k=t/T1, T1 = T", "mave-lin-abar-noise": "MAVE, k=t/T1, noise 0.2 on a_bar",
+               "mave-offline-mid": "MAVE-P, k=1-eta^t, off-line after T/2", "sac-offline-mid": "SAC, off-line after T/2"})
 BAND_ALPHA = 0.12
 
 
 def line_style(algo: str) -> str:
-    """Dashed for the literal k reading, dash-dot for SB3's implementations, solid otherwise."""
+    """Dotted for the squashed-policy arms (their base's colour), dashed for the literal k reading,
+    dash-dot for SB3's implementations, solid otherwise."""
+    if algo.endswith("-squashed"):
+        return ":"
     if algo.startswith("mave") and not algo.startswith("mave-lin"):
         return "--"
     return "-." if algo.startswith("sb3-") else "-"
@@ -233,7 +247,20 @@ def figure4(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -> 
                          out, "figure4", profile, smooth)
 
 
-def mechanism(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -> list[Path]:
+def evidence_figures(df: pd.DataFrame, out: Path, profile: str = "evidence", smooth: int = 1) -> list[Path]:
+    """The evidence profile's figures: Figure 2's layout over its arms, the probes of MAVE's
+    plateau, Figure 4 and the mechanism with both policies."""
+    words = "T1 = T/6 on Hopper (k = t/T1 reaches 1 there); the off-line arms stop interacting at T/2"
+    return (return_figure(df, EVIDENCE_FIGURE2, f"Figure 2's layout at 100k steps ({profile} profile)\n{words}",
+                          out, "figure2", profile, smooth)
+            + return_figure(df, EVIDENCE_PROBES, f"MAVE's plateau at k = 1: the policy, a slow k, noise on a_bar "
+                            f"({profile} profile)\ndotted: standard SAC's squashed policy", out, "probes", profile, smooth)
+            + figure4(df, out, profile, smooth)
+            + mechanism(df, out, profile, smooth, EVIDENCE_MECHANISM))
+
+
+def mechanism(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1,
+              algos: list[str] = MECHANISM) -> list[Path]:
     """q_bias, the model's one-step errors, k and the policy's std over time: does MAVE lower
     overestimation, and does the std train or sit on a bound?"""
     quantities = [("q_bias", "Q bias (Q - MC return)", False),
@@ -241,14 +268,14 @@ def mechanism(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -
                   ("model_reward_mse", "model reward MSE", True),
                   ("k", "k", False),
                   ("policy_std", "policy std (mean)", False)]
-    tasks = panel_tasks(df, MECHANISM, profile) or TASKS[:1]
+    tasks = panel_tasks(df, algos, profile) or TASKS[:1]
     fig, axes = plt.subplots(len(quantities), len(tasks), figsize=(3.6 * len(tasks) + 0.6, 2.6 * len(quantities)),
                              squeeze=False)
     handles = []
     for col, env in enumerate(tasks):
         for row, (value, label, log) in enumerate(quantities):
             ax = axes[row][col]
-            handles += draw_panel(ax, df, env, MECHANISM, value, spread="range" if log else "sd", smooth=smooth)
+            handles += draw_panel(ax, df, env, algos, value, spread="range" if log else "sd", smooth=smooth)
             if row:
                 ax.set_title("")
             if col == 0:
@@ -260,7 +287,7 @@ def mechanism(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -
     bottom = shared_legend(fig, handles, ncol=3)
     fig.suptitle(f"Mechanism: overestimation, model error and policy std, MAVE against SAC "
                  f"({profile or 'all'} profile)\n{READINGS}\n"
-                 f"{band_words(df[df['algo'].isin(MECHANISM)], smooth)}; on log scales the band is "
+                 f"{band_words(df[df['algo'].isin(algos)], smooth)}; on log scales the band is "
                  "the seeds' min-max", fontsize=10)
     fig.tight_layout(rect=(0, bottom * 0.4, 1, 1))
     return save(fig, out, "mechanism")

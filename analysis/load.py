@@ -227,3 +227,24 @@ def assemble(tables: list[RunTable], runs: list[tuple]) -> pd.DataFrame:
     for i, col in ((2, "t1"), (3, "total_steps")):
         df[col] = np.repeat(np.array([np.nan if r[i] is None else r[i] for r in runs], dtype=float), lengths)
     return df
+
+
+RECORD_FILES = ("eval.csv", "config.json", "run.log", "DONE", "model_terminals.csv")
+
+
+def copy_record(results: Path, dest: Path, profile: str, done_only: bool = False) -> int:
+    """A run's record files (RECORD_FILES, never a checkpoint) for every run of the profile, into
+    dest under the same layout (docs/validation, docs/evidence); with `done_only`, finished runs only."""
+    import shutil
+    n = 0
+    for path in sorted((Path(results) / profile).glob("*/*/seed_*/eval.csv")):
+        run = path.parent
+        if done_only and not (run / "DONE").exists():
+            continue
+        target = Path(dest) / run.relative_to(results)
+        target.mkdir(parents=True, exist_ok=True)
+        for name in RECORD_FILES:
+            if (run / name).exists():
+                shutil.copy2(run / name, target / name)
+        n += 1
+    return n

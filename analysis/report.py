@@ -87,14 +87,17 @@ def render_all(results: Path, out: Path, profile: str | None = None,
     results, out = Path(results), Path(out)
     profile = choose_profile(results, profile)
     df = load_runs(results, profile, strict=True)
-    written = figures.figure2(df, out, profile or "", smooth)
-    if df["algo"].isin([a for a in figures.FIGURE2_REF if a.endswith("-ref")]).any():
-        written += figures.figure2_ref(df, out, profile or "", smooth)
-    written += figures.figure4(df, out, profile or "", smooth)
-    written += figures.mechanism(df, out, profile or "", smooth)
+    if profile == "evidence":  # its own arms (sweeps/grids/evidence.yaml)
+        written = figures.evidence_figures(df, out, profile, smooth)
+    else:
+        written = figures.figure2(df, out, profile or "", smooth)
+        if df["algo"].isin([a for a in figures.FIGURE2_REF if a.endswith("-ref")]).any():
+            written += figures.figure2_ref(df, out, profile or "", smooth)
+        written += figures.figure4(df, out, profile or "", smooth)
+        written += figures.mechanism(df, out, profile or "", smooth)
     if profile == "validate":  # make validate's pairs, one figure per task
         from . import validation
-        written += validation.figures(complete_runs(df), out / "validate")
+        written += validation.pair_figures(complete_runs(df), out / "validate")
     written += write_stats(df, out, profile or "")
     return df, written
 

@@ -35,6 +35,27 @@ def final_returns(df: pd.DataFrame, window: float = 0.1) -> pd.DataFrame:
                                        "last_step", "evaluations"])
 
 
+AUC_WORDS = ("the area under a run's learning curve divided by its length: the trapezoid rule over its "
+             "evaluations, so a run's time-weighted mean return (the harness's one definition).")
+
+
+def curve_areas(df: pd.DataFrame) -> pd.DataFrame:
+    """Per run: the area under its return curve divided by its length (AUC_WORDS)."""
+    rows = []
+    for (algo, env, seed), run in df.groupby(["algo", "env", "seed"], sort=True):
+        run = run.sort_values("step")
+        steps, returns = run["step"].to_numpy(float), run["return_mean"].to_numpy(float)
+        span = steps[-1] - steps[0]
+        area = np.trapezoid(returns, steps) / span if span > 0 else float(returns[0])
+        rows.append({"algo": algo, "env": env, "seed": seed, "auc": float(area)})
+    return pd.DataFrame(rows, columns=["algo", "env", "seed", "auc"])
+
+
+def difference_ci(x: np.ndarray, y: np.ndarray, reps: int = BOOTSTRAP_REPS, seed: int = 0) -> tuple[float, float]:
+    """95% percentile bootstrap interval of mean(x) - mean(y), each side resampled on its own."""
+    return stratified_bootstrap_ci([x, y], lambda s: s[0].mean(-1) - s[1].mean(-1), reps, seed)
+
+
 def iqm(x: np.ndarray, axis: int | None = None):
     """Interquartile mean: the mean of the middle 50% of the scores, as scipy.stats.trim_mean(x,
     0.25) (rliable's IQM) cuts int(0.25 n) from each end; along `axis` for a batch of samples."""

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import platform
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +21,7 @@ import pandas as pd
 import yaml
 
 from . import stats
-from .load import complete_runs, load_runs, run_versions
+from .load import complete_runs, copy_record, load_runs, run_versions
 from .report import markdown
 
 GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "validate.yaml"
@@ -35,23 +34,6 @@ def read_grid(path: Path = GRID) -> tuple[list[tuple[str, str]], dict[str, float
     """(ours, reference) pairs and {task: learning threshold} of the validation grid."""
     grid = yaml.safe_load(Path(path).read_text())
     return [tuple(p) for p in grid["pairs"]], {k: float(v) for k, v in grid["learning_threshold"].items()}
-
-
-def difference_ci(x: np.ndarray, y: np.ndarray, reps: int = REPS, seed: int = 0) -> tuple[float, float]:
-    """95% percentile bootstrap interval of mean(x) - mean(y), each side resampled on its own."""
-    return stats.stratified_bootstrap_ci([x, y], lambda s: s[0].mean(-1) - s[1].mean(-1), reps, seed)
-
-
-def curve_area(df: pd.DataFrame) -> pd.DataFrame:
-    """Per run: the mean return over training, the area under its curve divided by its length."""
-    rows = []
-    for (algo, env, seed), run in df.groupby(["algo", "env", "seed"], sort=True):
-        run = run.sort_values("step")
-        steps, returns = run["step"].to_numpy(float), run["return_mean"].to_numpy(float)
-        span = steps[-1] - steps[0]
-        area = np.trapezoid(returns, steps) / span if span > 0 else float(returns[0])
-        rows.append({"algo": algo, "env": env, "seed": seed, "auc": float(area)})
-    return pd.DataFrame(rows, columns=["algo", "env", "seed", "auc"])
 
 
 def verdict(x: np.ndarray, y: np.ndarray, threshold: float, ours: str, theirs: str,
@@ -80,9 +62,9 @@ def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dic
             x, y = pick(finals, ours, "final_return"), pick(finals, theirs, "final_return")
             if len(x) == 0 or len(y) == 0 or threshold is None:
                 continue
-            lo, hi = difference_ci(x, y)
+            lo, hi = stats.difference_ci(x, y, REPS)
             ax, ay = pick(areas, ours, "auc"), pick(areas, theirs, "auc")
-            auc_lo, auc_hi = difference_ci(ax, ay)
+            auc_lo, auc_hi = stats.difference_ci(ax, ay, REPS)
             rows.append({"env": env, "ours": ours, "reference": theirs, "runs": f"{len(x)} / {len(y)}",
                          "learned": f"{int((x >= threshold).sum())} / {int((y >= threshold).sum())}",
                          "threshold": threshold, "ours_final": x.mean(), "ref_final": y.mean(),
@@ -93,7 +75,7 @@ def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dic
     return pd.DataFrame(rows)
 
 
-def figures(df: pd.DataFrame, out: Path, pairs=None, thresholds=None) -> list[Path]:
+def pair_figures(df: pd.DataFrame, out: Path, pairs=None, thresholds=None) -> list[Path]:
     """One learning-curve figure per task: a panel per pair, mean +/- one sd over seeds, and the
     task's learning threshold as a dotted line."""
     from . import figures as fig_lib
@@ -118,29 +100,16 @@ def figures(df: pd.DataFrame, out: Path, pairs=None, thresholds=None) -> list[Pa
     return written
 
 
-def copy_record(results: Path, dest: Path, profile: str = "validate") -> int:
-    """eval.csv, config.json and DONE of every run of the profile into dest (docs/validation)."""
-    n = 0
-    for csv in sorted((Path(results) / profile).glob("*/*/seed_*/eval.csv")):
-        target = Path(dest) / csv.parent.relative_to(results)
-        target.mkdir(parents=True, exist_ok=True)
-        for name in ("eval.csv", "config.json", "DONE"):
-            if (csv.parent / name).exists():
-                shutil.copy2(csv.parent / name, target / name)
-        n += 1
-    return n
-
-
 def write(results: Path, out: Path, command: str, figures_dir: Path | None = None) -> str:
     pairs, thresholds = read_grid()
     df = load_runs(results, "validate")
     done = complete_runs(df)
     finals = stats.final_returns(done)
-    table = comparison(finals, curve_area(done), pairs, thresholds)
+    table = comparison(finals, stats.curve_areas(done), pairs, thresholds)
     counts = df.groupby(["algo", "env"])["seed"].nunique().rename("runs").reset_index()
     states = df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
     if figures_dir is not None and not done.empty:
-        figures(done, figures_dir, pairs, thresholds)
+        pair_figures(done, figures_dir, pairs, thresholds)
     shown = ["env", "ours", "reference", "runs", "learned", "ours_final", "ref_final", "final_diff",
              "final_ci", "ours_auc", "ref_auc", "auc_diff", "auc_ci", "verdict"]
     text = "\n".join([
@@ -153,8 +122,7 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
         "algorithm (squashed policy, alpha tuned toward -|A|, no added noise), as are `td3-ref` and "
         "`sb3-td3` (target actor at tau 0.005, noise 0.1); `sac` against `sac-ref` measures what the "
         "paper's settings change, and `mave-lin` against `sac` what MAVE adds.", "",
-        "Final: the mean return of a run's last 10% of evaluations. AUC: its mean return over "
-        "training (area under the curve over its length). Intervals: 95% percentile bootstrap of the "
+        "Final: the mean return of a run's last 10% of evaluations. AUC: " + stats.AUC_WORDS + " Intervals: 95% percentile bootstrap of the "
         f"difference of means, {REPS:,} resamples of the runs within each arm; with 3 runs an arm "
         "has only 10 distinct resamples, so an interval is coarse. `learned`: runs at or above the "
         "task's learning threshold (Hopper-v5 "
@@ -190,7 +158,7 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(f"error: no validate runs under {results}; run make validate first")
     print(write(results, Path(args.out), args.command, Path(args.figures)))
     if args.record:
-        print(f"copied {copy_record(results, Path(args.record))} runs into {args.record}")
+        print(f"copied {copy_record(results, Path(args.record), 'validate')} runs into {args.record}")
 
 
 if __name__ == "__main__":

@@ -232,9 +232,6 @@ def check(cfg: Config) -> None:
             float(cfg.target_entropy)
         except ValueError:
             raise ConfigError(f"target_entropy takes 'auto' or a number, got {cfg.target_entropy!r}") from None
-    if cfg.agent == "sb3-td3" and cfg.tau_actor != cfg.tau_critic:
-        raise ConfigError(f"sb3-td3 has one tau for actor and critic targets; got tau_actor={cfg.tau_actor}, "
-                          f"tau_critic={cfg.tau_critic}")
     if cfg.mbpo_weight_decay:
         try:
             decays = [float(x) for x in cfg.mbpo_weight_decay.split(",")]
@@ -249,10 +246,6 @@ def check(cfg: Config) -> None:
         raise ConfigError(f"alpha_init must be positive, got {cfg.alpha_init}")
     if cfg.warmup_steps < 0 or cfg.t1 <= 0:
         raise ConfigError("warmup_steps must be >= 0 and t1 > 0")
-    # inductor builds the compiled update on CPU with a C++ compiler; SB3's agents never compile
-    if cfg.compile != "off" and cfg.device == "cpu" and not cfg.agent.startswith("sb3-") and not cxx_compiler():
-        raise ConfigError(f"compile={cfg.compile} on CPU needs a C++ compiler (g++ or clang++, or $CXX) and "
-                          "none was found; install one or --set compile=off")
 
 
 def cxx_compiler() -> str | None:

@@ -37,18 +37,24 @@ def add_sweep_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--cluster-account", default=None)
 
 
+def parse_jobs(value: str) -> int:
+    """JOBS as a whole number of at least 1, or one error line naming JOBS."""
+    try:
+        jobs = int(value)
+        if jobs < 1:
+            raise ValueError
+    except ValueError:
+        fail(f"JOBS takes a whole number of at least 1, got {value!r}")
+    return jobs
+
+
 def sweep(grid: str, args) -> None:
     """Train what the grid is missing, then render the figures from the CSVs."""
     from mave.errors import ConfigError, EnvError
 
     from . import runner
 
-    try:
-        jobs = int(args.jobs)
-        if jobs < 1:
-            raise ValueError
-    except ValueError:
-        fail(f"JOBS takes a whole number of at least 1, got {args.jobs!r}")
+    jobs = parse_jobs(args.jobs)
     if args.backend == "dask" and not args.scheduler and not args.cluster:
         fail("BACKEND=dask needs SCHEDULER=tcp://host:port, the address of a running dask scheduler, "
              "or CLUSTER=slurm")
@@ -107,9 +113,13 @@ def status(args) -> None:
     """`mave status`: the run folders of one profile, with the grid's missing runs if one is named."""
     from mave.errors import ConfigError, EnvError
 
-    from . import cost, runner
+    from . import cost, runner, spec
     from .status import scan, table, with_missing
 
+    try:
+        spec.load_profile(args.profile)  # a mistyped PROFILE is named as such, not as "no runs"
+    except ConfigError as err:
+        fail(str(err))
     runs = scan(Path(args.results), args.profile)
     configs = None
     if args.grid:
@@ -130,11 +140,9 @@ def plan_cost(args) -> None:
 
     from . import cost, runner
 
+    jobs = parse_jobs(args.jobs)
     try:
-        jobs = int(args.jobs)
         p = runner.plan(args.grid, args.profile, args.seeds, args.tasks, args.algos, args.sets, Path(args.results))
-    except ValueError:
-        fail(f"JOBS takes a whole number, got {args.jobs!r}")
     except (ConfigError, EnvError) as err:
         fail(str(err))
     rates = cost.recorded_rates()

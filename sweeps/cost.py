@@ -38,7 +38,8 @@ def rate_for(cfg: Config, rates: dict) -> tuple[float | None, str]:
     from .spec import build_config
 
     keys = COST_KEYS + AGENT_COST_KEYS.get(cfg.agent, ())
-    for name in dict.fromkeys((cfg.algo, cfg.agent)):
+    names = list(dict.fromkeys((cfg.algo, cfg.agent)))
+    for name in names:
         sps = rates.get((name, cfg.env))
         if sps is None:
             continue
@@ -47,7 +48,7 @@ def rate_for(cfg: Config, rates: dict) -> tuple[float | None, str]:
         if differ:
             return None, f"bench ran {name}'s paper settings, this run changes {', '.join(differ)}"
         return sps, ""
-    return None, f"no bench record for {cfg.algo} or {cfg.agent} on {cfg.env}"
+    return None, f"no bench record for {' or '.join(names)} on {cfg.env}"
 
 
 def core_seconds(cfg: Config, sps: float) -> float:

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import yaml
 
+from baselines.checks import check as agent_check
 from mave.config import Config, resolve
 from mave.errors import ConfigError
 from mave.envs import check_env_id
@@ -82,7 +83,9 @@ def build_config(algo: str, env: str, seed: int, profile: str, steps: int | None
     layers = [{"algo": algo, "env": env, "seed": seed, "profile": profile}, preset, load_profile(profile)]
     if steps is not None:
         layers.append({"total_steps": steps})
-    return resolve(*layers, last=overrides)
+    cfg = resolve(*layers, last=overrides)
+    agent_check(cfg)  # what the agent itself supports (baselines/checks.py)
+    return cfg
 
 
 def run_folder(results: Path, profile: str, algo: str, env: str, seed: int) -> Path:

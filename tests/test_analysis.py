@@ -340,7 +340,7 @@ def test_validation_names_the_arm_that_did_not_learn_and_counts_complete_runs_on
 
 
 def test_difference_interval_is_vectorised_and_covers_the_truth():
-    from analysis.validation import difference_ci
+    from analysis.stats import difference_ci
     rng = np.random.default_rng(0)
     x, y = rng.normal(10, 1, 50), rng.normal(8, 1, 50)
     lo, hi = difference_ci(x, y)

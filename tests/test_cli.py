@@ -54,3 +54,28 @@ def test_a_key_added_since_a_run_counts_as_unchanged_at_its_default():
     assert changed_keys({**previous, "hidden": 128}, current) == ["hidden"]
     # compiling changes how the update runs, not what it computes: an eager run resumes compiled
     assert changed_keys({**previous, "compile": "off"}, {**current, "compile": "default"}) == []
+
+
+BAD_SWEEP_INPUT = [
+    ("--profile", "nope", "unknown profile 'nope'"),
+    ("--grid", "nope", "unknown grid 'nope'"),
+    ("--seeds", "9-0", "SEEDS range '9-0'"),
+    ("--tasks", "Nope-v5", "unknown environment 'Nope-v5'"),
+    ("--algos", "nope", "unknown algorithm 'nope'"),
+    ("--jobs", "two", "JOBS takes a whole number"),
+]
+
+
+# status takes no JOBS
+@pytest.mark.parametrize("verb,flag,value,needle", [(verb, *bad) for verb in ("plan", "status") for bad in BAD_SWEEP_INPUT
+                                                    if not (verb == "status" and bad[0] == "--jobs")])
+def test_plan_and_status_name_each_bad_input(tmp_path, capsys, verb, flag, value, needle):
+    """Each bad value is named as itself (not as a JOBS error), in one line."""
+    from sweeps.cli import main
+    args = {"--profile": "smoke", "--grid": "figure2", flag: value}
+    argv = [verb, *[x for kv in args.items() for x in kv], "--results", str(tmp_path / "results")]
+    with pytest.raises(SystemExit) as err:
+        main(argv)
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert err.value.code == 2 and len(lines) == 1 and needle in lines[0], lines
+    assert not (tmp_path / "results").exists()

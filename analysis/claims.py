@@ -1,0 +1,336 @@
+"""docs/CLAIMS.md: the paper's claims, one row each, with our numbers and a verdict (`make claims`).
+
+From the evidence profile's CSVs (docs/evidence/, sweeps/grids/evidence.yaml) and, for the cost
+claim, make bench's record (docs/BENCHMARKS.json); no torch. Complete runs only (DONE). Each row
+compares two arms on one task by the difference of their means with a 95% percentile bootstrap
+interval (runs resampled within each arm), and gives a verdict fixed by that interval:
+- reproduced: the interval lies on the side of 0 the paper claims;
+- contradicted: it lies on the other side;
+- undecided at this budget: it covers 0 and the claim is about late training (1M-3M steps);
+- not reproduced: it covers 0 and the claim is one this budget can test (the mechanism, the cost);
+- too few runs: an arm has fewer than MIN_RUNS complete runs (named in the verdict).
+The generated section sits between markers; the text around it is written by hand and kept.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import stats
+from .load import complete_runs, load_runs
+from .report import markdown
+
+PROFILE = "evidence"
+BEGIN, END = "<!-- claims:begin -->", "<!-- claims:end -->"
+MIN_RUNS = 3  # per arm
+REPS = 20_000
+PAPER_BUDGET = "1M-3M steps, as the paper's curves"
+BASELINES = ["sac", "td3", "brac", "mbpo"]
+OFFLINE_TOLERANCE = 0.1  # "keeps its T1 performance": the off-line change within -10% of the return at T1
+
+
+@dataclass(frozen=True)
+class Claim:
+    number: str
+    text: str
+    where: str
+    late: bool  # about late training: an interval covering 0 is "undecided at this budget"
+
+
+CLAIMS = {
+    "1": Claim("1", "MAVE's return is above {b}'s late in training", "Figure 2, Section 6.1", True),
+    "2": Claim("2", "MAVE's seed-to-seed spread is smaller than {b}'s late in training", "Section 6.1", True),
+    "3": Claim("3", "MAVE reaches {n} on {task}", "Figure 2, Section 6.1", True),
+    "4": Claim("4", "TD3 is the worst: below {b}", "Section 6.1", True),
+    "5": Claim("5", "MAVE-P keeps its T1 performance off-line", "Figure 2, Appendix H", True),
+    "5b": Claim("5b", "MAVE-P reaches 3,500 off-line on Hopper", "Appendix H", True),
+    "6": Claim("6", "{b} is below MAVE", "Figure 4, Appendix I", True),
+    "7": Claim("7", "the model-based target avoids overestimation: MAVE's q_bias below SAC's",
+               "abstract, Theorem 2", False),
+    "8": Claim("8", "the learned models are accurate where the target queries them",
+               "Theorem 2 (delta, xi)", False),
+    "9": Claim("9", "the model term costs tiny computation next to MBPO's rollouts", "Section 4.3", False),
+    "H": Claim("H", "MAVE's plateau at k = 1 goes away with {b}", "the harness's own finding", False),
+}
+PAPER_NUMBERS = {"Hopper-v5": 3700, "Walker2d-v5": 5000, "Humanoid-v5": 6200}
+PROBES = {"mave-lin-squashed": "the squashed policy", "mave-lin-slow": "a slow k (T1 = T)",
+          "mave-lin-abar-noise": "noise 0.2 on a_bar"}
+
+
+def per_run(df: pd.DataFrame) -> pd.DataFrame:
+    """Per complete run: final return, AUC, the return at the end of its on-line phase, mean q_bias
+    over its second half, its last model errors, and its length."""
+    finals = stats.final_returns(df).set_index(["algo", "env", "seed"])
+    areas = stats.curve_areas(df).set_index(["algo", "env", "seed"])
+    rows = []
+    for (algo, env, seed), run in df.groupby(["algo", "env", "seed"], sort=True):
+        run = run.sort_values("step")
+        online = run[run["phase"] == "online"]
+        n = max(1, int(np.ceil(0.1 * len(online)))) if len(online) else 0
+        late = run[run["step"] > run["step"].max() / 2]
+        last = lambda col: run[col].dropna().iloc[-1] if run[col].notna().any() else np.nan  # noqa: E731
+        rows.append({"algo": algo, "env": env, "seed": seed,
+                     "final_return": finals.loc[(algo, env, seed), "final_return"],
+                     "auc": areas.loc[(algo, env, seed), "auc"],
+                     "at_t1": online["return_mean"].iloc[-n:].mean() if n else np.nan,
+                     "offline": bool((run["phase"] == "offline").any()),
+                     "q_bias": late["q_bias"].dropna().mean() if late["q_bias"].notna().any() else np.nan,
+                     "state_mse": last("model_state_mse"), "reward_mse": last("model_reward_mse"),
+                     "last_step": int(run["step"].max())})
+    return pd.DataFrame(rows)
+
+
+def values(runs: pd.DataFrame, algo: str, env: str, col: str) -> np.ndarray:
+    x = runs[(runs["algo"] == algo) & (runs["env"] == env)][col].to_numpy(float)
+    return x[~np.isnan(x)]
+
+
+def interval(x: np.ndarray, y: np.ndarray | None = None, statistic=None) -> tuple[float, float, float]:
+    """(point, low, high) of mean(x) - mean(y), or of `statistic` on x (and y)."""
+    if statistic is None:
+        statistic = (lambda s: s[0].mean(-1)) if y is None else (lambda s: s[0].mean(-1) - s[1].mean(-1))
+    groups = [x] if y is None else [x, y]
+    point = float(statistic([g[None, :] for g in groups])[0])
+    lo, hi = stats.stratified_bootstrap_ci(groups, statistic, REPS)
+    return point, lo, hi
+
+
+def verdict(claim: Claim, direction: int, lo: float, hi: float) -> str:
+    """The verdict of an interval on a claim that says the difference has sign `direction`."""
+    if direction * lo > 0 and direction * hi > 0:
+        return "reproduced"
+    if direction * lo < 0 and direction * hi < 0:
+        return "contradicted"
+    return "undecided at this budget" if claim.late else "not reproduced"
+
+
+def too_few(**counts: int) -> str | None:
+    low = {name: n for name, n in counts.items() if n < MIN_RUNS}
+    if not low:
+        return None
+    return "undecided: too few runs (" + ", ".join(f"{a} {n}" for a, n in low.items()) + f"; {MIN_RUNS} needed)"
+
+
+def fmt(point: float, lo: float, hi: float) -> str:
+    return f"{point:.0f} [{lo:.0f}, {hi:.0f}]" if abs(point) >= 10 else f"{point:.3g} [{lo:.3g}, {hi:.3g}]"
+
+
+def budget_words(runs: pd.DataFrame) -> str:
+    steps = runs["last_step"]
+    return "no runs" if steps.empty else f"{steps.max() / 1000:g}k steps"
+
+
+def row(claim: Claim, env: str, arms: str, seeds: str, budget: str, final: str, auc: str, result: str,
+        decides: str, **words) -> dict:
+    return {"claim": f"{claim.number}. {claim.text.format(**words)}", "where": claim.where, "task": env,
+            "arms (complete runs)": f"{arms} ({seeds})", "budget": budget, "final return": final,
+            "AUC": auc, "verdict": result, "decided by": decides}
+
+
+def compare(claim: Claim, runs: pd.DataFrame, env: str, first: str, second: str, direction: int,
+            **words) -> dict:
+    """Arm `first` against arm `second` on final return and AUC; the verdict from the final return."""
+    x, y = values(runs, first, env, "final_return"), values(runs, second, env, "final_return")
+    budget = budget_words(runs[runs["env"] == env])
+    decides = PAPER_BUDGET if claim.late else "this budget"
+    short = too_few(**{first: len(x), second: len(y)})
+    if short:
+        return row(claim, env, f"{first} - {second}", f"{len(x)} / {len(y)}", budget, "", "", short, decides, **words)
+    final, auc = interval(x, y), interval(values(runs, first, env, "auc"), values(runs, second, env, "auc"))
+    head = f"{x.mean():.0f} vs {y.mean():.0f}: "
+    return row(claim, env, f"{first} - {second}", f"{len(x)} / {len(y)}", budget, head + fmt(*final), fmt(*auc),
+               verdict(claim, direction, final[1], final[2]), decides, **words)
+
+
+def spread(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> dict:
+    """sd of the final returns across seeds, a minus b (claim 2)."""
+    x, y = values(runs, a, env, "final_return"), values(runs, b, env, "final_return")
+    budget = budget_words(runs[runs["env"] == env])
+    short = too_few(**{a: len(x), b: len(y)})
+    if short:
+        return row(claim, env, f"sd {a} - sd {b}", f"{len(x)} / {len(y)}", budget, "", "", short, PAPER_BUDGET, b=b)
+    sd_diff = lambda s: s[0].std(-1, ddof=1) - s[1].std(-1, ddof=1)  # noqa: E731
+    final = interval(x, y, sd_diff)
+    return row(claim, env, f"sd {a} - sd {b}", f"{len(x)} / {len(y)}", budget,
+               f"sd {x.std(ddof=1):.0f} vs {y.std(ddof=1):.0f}: " + fmt(*final), "",
+               verdict(claim, -1, final[1], final[2]), PAPER_BUDGET, b=b)
+
+
+def level(claim: Claim, runs: pd.DataFrame, env: str, algo: str, target: float, col: str = "final_return") -> dict:
+    """A number the paper gives at its budget (claims 3, 5b): what we measured; never decided here."""
+    x = values(runs, algo, env, col)
+    budget = budget_words(runs[runs["env"] == env])
+    if len(x) == 0:
+        return row(claim, env, algo, "0", budget, "not run", "", "undecided: not run",
+                   PAPER_BUDGET, n=f"{target:,.0f}", task=env)
+    measured = fmt(*interval(x)) if len(x) >= MIN_RUNS else f"{x.mean():.0f} ({len(x)} runs)"
+    # a return at 100k steps can neither confirm nor refute one the paper reports at 1M-3M
+    return row(claim, env, algo, str(len(x)), budget, f"{measured}; the paper: {target:,.0f}", "",
+               "undecided at this budget",
+               PAPER_BUDGET, n=f"{target:,.0f}", task=env)
+
+
+def offline_keep(claim: Claim, runs: pd.DataFrame, env: str, algo: str) -> dict:
+    """Claim 5: the final (off-line) return minus the return at the end of the on-line phase, paired
+    per seed; kept if the interval's low end is above -10% of the return at T1."""
+    here = runs[(runs["algo"] == algo) & (runs["env"] == env) & runs["offline"]]
+    budget = budget_words(runs[runs["env"] == env])
+    short = too_few(**{algo: len(here)})
+    if short:
+        return row(claim, env, f"{algo}: final - at T1", str(len(here)), budget, "", "", short, PAPER_BUDGET)
+    change = (here["final_return"] - here["at_t1"]).to_numpy(float)
+    point, lo, hi = interval(change)
+    margin = -OFFLINE_TOLERANCE * here["at_t1"].mean()
+    result = ("reproduced" if lo > margin else "contradicted" if hi < margin else "undecided at this budget")
+    return row(claim, env, f"{algo}: final - at T1", str(len(here)), budget,
+               f"{here['at_t1'].mean():.0f} -> {here['final_return'].mean():.0f}: " + fmt(point, lo, hi)
+               + f"; kept if the low end > {margin:.0f}", "", result, PAPER_BUDGET)
+
+
+def q_bias_claim(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> dict:
+    """Claim 7: mean q_bias over the second half of each run, a minus b."""
+    x, y = values(runs, a, env, "q_bias"), values(runs, b, env, "q_bias")
+    budget = budget_words(runs[runs["env"] == env])
+    short = too_few(**{a: len(x), b: len(y)})
+    if short:
+        return row(claim, env, f"q_bias {a} - {b}", f"{len(x)} / {len(y)}", budget, "", "", short, "this budget")
+    point, lo, hi = interval(x, y)
+    return row(claim, env, f"q_bias {a} - {b}", f"{len(x)} / {len(y)}", budget,
+               f"q_bias {x.mean():.1f} vs {y.mean():.1f}: " + fmt(point, lo, hi), "",
+               verdict(claim, -1, lo, hi), "this budget")
+
+
+def model_claim(claim: Claim, runs: pd.DataFrame, env: str, algo: str) -> dict:
+    """Claim 8: the model's last one-step errors; the paper states no level to test them against."""
+    s, r = values(runs, algo, env, "state_mse"), values(runs, algo, env, "reward_mse")
+    budget = budget_words(runs[runs["env"] == env])
+    if len(s) < MIN_RUNS:
+        return row(claim, env, algo, str(len(s)), budget, "", "", too_few(**{algo: len(s)}) or "", "")
+    return row(claim, env, algo, str(len(s)), budget,
+               f"state MSE per element {fmt(*interval(s))}; reward MSE {fmt(*interval(r))}", "",
+               "undecided: the paper states no error level to test", "a stated level (none in the paper)")
+
+
+def cost_claim(claim: Claim, bench: dict | None) -> list[dict]:
+    """Claim 9: time per step from make bench's record: MAVE's extra over SAC against MBPO's extra
+    over SAC, each measured in one run beside SAC. Reproduced below a quarter, contradicted at or
+    above one."""
+    out = []
+    if not bench:
+        return [row(claim, "", "mave, sac, mbpo", "", "", "no bench record", "", "undecided: no bench record", "")]
+    extra = {}
+    for pair in bench.get("pairs", []):
+        by = {p["algo"]: p for p in pair}
+        for algo in ("mave", "mbpo"):
+            if algo in by and "sac" in by:
+                extra[(algo, by["sac"]["env"])] = (1e3 / by[algo]["sps"], 1e3 / by["sac"]["sps"])
+    for env in sorted({env for _, env in extra}):
+        if ("mave", env) not in extra or ("mbpo", env) not in extra:
+            continue
+        (mave, sac1), (mbpo, sac2) = extra[("mave", env)], extra[("mbpo", env)]
+        share = (mave - sac1) / (mbpo - sac2)
+        result = "reproduced" if share < 0.25 else "contradicted" if share >= 1.0 else "not reproduced"
+        out.append(row(claim, env, "mave, sac, mbpo (make bench)", "one timed run each", "bench",
+                       f"ms/step: mave {mave:.1f}, sac {sac1:.1f}; mbpo {mbpo:.1f}, sac {sac2:.1f}; MAVE's extra is "
+                       f"{100 * share:.0f}% of MBPO's (reproduced below 25%)", "", result, "this budget"))
+    return out
+
+
+def claims_table(df: pd.DataFrame, bench: dict | None) -> pd.DataFrame:
+    """Every claim on every task with runs; complete runs only."""
+    runs = per_run(complete_runs(df)) if not df.empty else per_run(df)
+    rows = []
+    tasks = sorted(runs["env"].unique()) if not runs.empty else []
+    for env in tasks:
+        for b in BASELINES:
+            rows.append(compare(CLAIMS["1"], runs, env, "mave-lin", b, +1, b=b))
+            rows.append(compare(CLAIMS["1"], runs, env, "mave", b, +1, b=b))
+        for b in BASELINES:
+            rows.append(spread(CLAIMS["2"], runs, env, "mave-lin", b))
+        for b in ("mave-lin", "mave", "sac", "brac", "mbpo"):
+            rows.append(compare(CLAIMS["4"], runs, env, "td3", b, -1, b=b))
+        rows.append(offline_keep(CLAIMS["5"], runs, env, "mave-offline-mid"))
+        rows.append(offline_keep(CLAIMS["5"], runs, env, "sac-offline-mid"))
+        for suffix in ("r", "p", "q"):
+            rows.append(compare(CLAIMS["6"], runs, env, f"mave-lin-{suffix}", "mave-lin", -1,
+                                b=f"MAVE-{suffix.upper()} (mave-lin-{suffix})"))
+        rows.append(q_bias_claim(CLAIMS["7"], runs, env, "mave-lin", "sac"))
+        rows.append(q_bias_claim(CLAIMS["7"], runs, env, "mave-lin-squashed", "sac-squashed"))
+        rows.append(model_claim(CLAIMS["8"], runs, env, "mave-lin"))
+        for probe, words in PROBES.items():
+            rows.append(compare(CLAIMS["H"], runs, env, probe, "mave-lin", +1, b=words))
+        rows.append(compare(CLAIMS["H"], runs, env, "mave-lin-squashed", "sac-squashed", +1,
+                            b="the squashed policy, against SAC under it"))
+    for env, target in PAPER_NUMBERS.items():
+        rows.append(level(CLAIMS["3"], runs, env, "mave-lin", target))
+    rows.append(level(CLAIMS["5b"], runs, "Hopper-v5", "mave-offline-mid", 3500))
+    rows += cost_claim(CLAIMS["9"], bench)
+    order = {n: i for i, n in enumerate(CLAIMS)}
+    table = pd.DataFrame(rows)
+    if table.empty:
+        return table
+    table["_order"] = table["claim"].str.split(".").str[0].map(order)
+    return table.sort_values("_order", kind="stable").drop(columns="_order").reset_index(drop=True)
+
+
+def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, pd.DataFrame]:
+    df = load_runs(results, PROFILE, strict=True) if Path(results).is_dir() else pd.DataFrame()
+    bench = json.loads(Path(bench_path).read_text()) if bench_path and Path(bench_path).exists() else None
+    table = claims_table(df, bench)
+    states = (df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
+              if not df.empty else {})
+    counts = (complete_runs(df).groupby(["env", "algo"])["seed"].nunique().rename("complete runs").reset_index()
+              if not df.empty else pd.DataFrame())
+    kinds = table["verdict"].str.split(" \\(").str[0].str.replace("undecided: ", "", regex=False) if not table.empty else []
+    verdicts = pd.Series(kinds).value_counts().to_dict() if len(kinds) else {}
+    text = [BEGIN, "", f"Made by `{command}` from {results} (profile `{PROFILE}`) and {bench_path}. "
+            f"Runs found: {', '.join(f'{n} {s}' for s, n in sorted(states.items())) or 'none'}; only complete "
+            f"runs count. Final return: the mean of a run's last 10% of evaluations; AUC: {stats.AUC_WORDS} "
+            f"Intervals: 95% percentile bootstrap of the difference of means (claim 2: of the sds; claim 5: of "
+            f"the paired change), {REPS:,} resamples, runs resampled within each arm; fewer than {MIN_RUNS} "
+            "complete runs in an arm leave a row undecided. With 3-5 runs an interval is coarse.", "",
+            "Verdicts: " + (", ".join(f"{n} {v}" for v, n in sorted(verdicts.items())) or "none") + ".", "",
+            markdown(table) if not table.empty else "(no claim could be computed: no runs)", "",
+            "Complete runs per task and arm:", "", markdown(counts) if not counts.empty else "(none)", "", END]
+    return "\n".join(text), table
+
+
+def write(results: Path, doc: Path, bench: Path | None, command: str = "make claims") -> pd.DataFrame:
+    """Replace the generated section of `doc` (the hand-written text around it is kept)."""
+    new, table = section(results, bench, command)
+    old = doc.read_text() if doc.exists() else "# The paper's claims, and what we measured\n\n"
+    if BEGIN in old and END in old:
+        head, rest = old.split(BEGIN, 1)
+        whole = head + new + rest.split(END, 1)[1]
+    else:
+        whole = old.rstrip("\n") + "\n\n" + new + "\n"
+    tmp = doc.with_suffix(".tmp")
+    tmp.write_text(whole)
+    tmp.replace(doc)
+    return table
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m analysis.claims", description=__doc__.split("\n")[0])
+    parser.add_argument("--results", default="docs/evidence")
+    parser.add_argument("--doc", default="docs/CLAIMS.md")
+    parser.add_argument("--bench", default="docs/BENCHMARKS.json")
+    args = parser.parse_args(argv)
+    try:
+        if not Path(args.results).is_dir():
+            raise ValueError(f"RESULTS folder '{args.results}' does not exist; nothing written")
+        table = write(Path(args.results), Path(args.doc), Path(args.bench))
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
+    print(f"wrote {args.doc}: {len(table)} rows")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,68 @@
+"""docs/CLAIMS.md's command on synthetic CSVs: a claim reproduced, one contradicted, one with too
+few runs to decide, unfinished runs ignored, the generated section replaced in place."""
+import json
+
+from analysis import claims
+from tests.synthetic import write_run
+
+STEPS = list(range(1000, 11000, 1000))
+
+
+def record(tmp_path):
+    for seed in range(3):
+        write_run(tmp_path, "mave-lin", "Hopper-v5", seed, STEPS, [1000.0 + 10 * seed] * 10, profile="evidence",
+                  q_bias=[-5.0 - seed] * 10, model_state_mse=[0.002] * 10, model_reward_mse=[0.01] * 10)
+        write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [500.0 + 20 * seed] * 10, profile="evidence",
+                  q_bias=[8.0 + seed] * 10)
+        write_run(tmp_path, "td3", "Hopper-v5", seed, STEPS, [2000.0 + 5 * seed] * 10, profile="evidence")
+        # an unfinished arm: never counted
+        write_run(tmp_path, "mbpo", "Hopper-v5", seed, STEPS[:4], [9000.0] * 4, profile="evidence", done=False)
+        # off-line after step 5000: the return drops by half, far below the 10% tolerance
+        write_run(tmp_path, "mave-offline-mid", "Hopper-v5", seed, STEPS, [800.0 + seed] * 5 + [400.0 + seed] * 5,
+                  profile="evidence", phases=["online"] * 5 + ["offline"] * 5)
+    for seed in range(2):  # too few to decide
+        write_run(tmp_path, "brac", "Hopper-v5", seed, STEPS, [100.0] * 10, profile="evidence")
+
+
+def find(table, claim, arms, task="Hopper-v5"):
+    hit = table[table["claim"].str.startswith(claim) & table["arms (complete runs)"].str.startswith(arms)
+                & (table["task"] == task)]
+    assert len(hit) == 1, (claim, arms, table[["claim", "arms (complete runs)"]])
+    return hit.iloc[0]
+
+
+def test_claims_table_verdicts(tmp_path):
+    record(tmp_path)
+    bench = tmp_path / "bench.json"
+    bench.write_text(json.dumps({"pairs": [[{"algo": "mave", "env": "Hopper-v5", "sps": 60.0},
+                                            {"algo": "sac", "env": "Hopper-v5", "sps": 120.0}],
+                                           [{"algo": "mbpo", "env": "Hopper-v5", "sps": 15.0},
+                                            {"algo": "sac", "env": "Hopper-v5", "sps": 120.0}]]}))
+    doc = tmp_path / "CLAIMS.md"
+    doc.write_text("# head\n\nreading by hand\n\n" + claims.BEGIN + "\nold\n" + claims.END + "\n\ntail\n")
+    table = claims.write(tmp_path, doc, bench)
+    assert find(table, "1.", "mave-lin - sac")["verdict"] == "reproduced"  # 1010 against 520
+    assert find(table, "4.", "td3 - mave-lin")["verdict"] == "contradicted"  # TD3 is the best here
+    assert find(table, "1.", "mave-lin - brac")["verdict"].startswith("undecided: too few runs (brac 2")
+    assert find(table, "1.", "mave-lin - mbpo")["verdict"].startswith("undecided: too few runs (mbpo 0")
+    assert find(table, "5.", "mave-offline-mid")["verdict"] == "contradicted"  # it lost half off-line
+    assert find(table, "7.", "q_bias mave-lin - sac")["verdict"] == "reproduced"
+    assert find(table, "3.", "mave-lin")["verdict"] == "undecided at this budget"  # Hopper 3,700 at 10k
+    assert find(table, "3.", "mave-lin", "Walker2d-v5")["final return"] == "not run"
+    # mave's extra 8.3 ms against mbpo's 58.3: 14%, under the quarter fixed in advance
+    cost = find(table, "9.", "mave, sac, mbpo")
+    assert find(table, "2.", "sd mave-lin - sd sac")["verdict"] == "undecided at this budget"  # sd 10 vs 20, n = 3
+    assert cost["verdict"] == "reproduced" and "14%" in cost["final return"]
+    text = doc.read_text()
+    assert text.startswith("# head\n\nreading by hand") and text.rstrip().endswith("tail") and "\nold\n" not in text
+    assert "14 complete, 3 running" in text  # mbpo's runs counted as unfinished, not used
+    assert "too few runs" in text.split("Verdicts: ")[1].split("\n")[0]
+
+
+def test_claims_command_refuses_a_missing_record(tmp_path, capsys):
+    import pytest
+    doc = tmp_path / "CLAIMS.md"
+    with pytest.raises(SystemExit) as err:
+        claims.main(["--results", str(tmp_path / "nope"), "--doc", str(doc)])
+    assert err.value.code == 2 and not doc.exists()
+    assert "does not exist" in capsys.readouterr().err

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,7 +23,7 @@ import pandas as pd
 
 from . import stats
 from .load import complete_runs, load_runs
-from .report import markdown
+from .report import exit_on_bad_input, markdown, replace_marked
 
 PROFILE = "evidence"
 BEGIN, END = "<!-- claims:begin -->", "<!-- claims:end -->"
@@ -280,7 +279,7 @@ def claims_table(df: pd.DataFrame, bench: dict | None) -> pd.DataFrame:
 
 
 def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, pd.DataFrame]:
-    df = load_runs(results, PROFILE, strict=True) if Path(results).is_dir() else pd.DataFrame()
+    df = load_runs(results, PROFILE, strict=True)
     bench = json.loads(Path(bench_path).read_text()) if bench_path and Path(bench_path).exists() else None
     table = claims_table(df, bench)
     states = (df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
@@ -303,16 +302,10 @@ def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, 
 
 def write(results: Path, doc: Path, bench: Path | None, command: str = "make claims") -> pd.DataFrame:
     """Replace the generated section of `doc` (the hand-written text around it is kept)."""
+    if not Path(results).is_dir():
+        raise ValueError(f"RESULTS folder '{results}' does not exist; nothing written")
     new, table = section(results, bench, command)
-    old = doc.read_text() if doc.exists() else "# The paper's claims, and what we measured\n\n"
-    if BEGIN in old and END in old:
-        head, rest = old.split(BEGIN, 1)
-        whole = head + new + rest.split(END, 1)[1]
-    else:
-        whole = old.rstrip("\n") + "\n\n" + new + "\n"
-    tmp = doc.with_suffix(".tmp")
-    tmp.write_text(whole)
-    tmp.replace(doc)
+    replace_marked(doc, BEGIN, END, new, head="# The paper's claims, and what we measured\n")
     return table
 
 
@@ -322,13 +315,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--doc", default="docs/CLAIMS.md")
     parser.add_argument("--bench", default="docs/BENCHMARKS.json")
     args = parser.parse_args(argv)
-    try:
-        if not Path(args.results).is_dir():
-            raise ValueError(f"RESULTS folder '{args.results}' does not exist; nothing written")
-        table = write(Path(args.results), Path(args.doc), Path(args.bench))
-    except ValueError as err:
-        print(f"error: {err}", file=sys.stderr)
-        sys.exit(2)
+    table = exit_on_bad_input(write, Path(args.results), Path(args.doc), Path(args.bench))
     print(f"wrote {args.doc}: {len(table)} rows")
 
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import re
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +17,7 @@ import pandas as pd
 
 from . import figures, stats
 from .load import load_runs, run_versions
-from .report import markdown
+from .report import exit_on_bad_input, markdown, replace_marked
 
 PROFILE = "fidelity"
 BEGIN, END = "<!-- fidelity:begin -->", "<!-- fidelity:end -->"
@@ -216,30 +215,20 @@ def section(results: Path, command: str, biased: Path | None = None) -> str:
 def write(results: Path, doc: Path, figures_out: Path, command: str, biased: Path | None = None) -> None:
     """Replace the marked section of `doc` (appended if absent) and draw the curves (the record's own)."""
     new = section(results, command, biased)
-    text = doc.read_text() if doc.exists() else ""
-    if BEGIN in text and END in text:
-        text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), lambda _: new, text, flags=re.S)
-    else:
-        text = text.rstrip("\n") + "\n\n" + new + "\n"
     df, _ = load(results)
     curves(df, figures_out)
-    doc.write_text(text)
+    replace_marked(doc, BEGIN, END, new)
 
 
 def main(argv: list[str] | None = None) -> None:
-    import sys
     parser = argparse.ArgumentParser(prog="python -m analysis.fidelity", description=__doc__)
     parser.add_argument("--results", default="results/fidelity")
     parser.add_argument("--doc", default="docs/REPRODUCTION.md")
     parser.add_argument("--figures", default="paper_figures/fidelity")
     parser.add_argument("--biased", default=None, help="the record measured with the biased entropy gradient")
     args = parser.parse_args(argv)
-    try:
-        write(Path(args.results), Path(args.doc), Path(args.figures), "make fidelity",
-              Path(args.biased) if args.biased else None)
-    except ValueError as err:
-        print(f"error: {err}", file=sys.stderr)
-        sys.exit(2)
+    exit_on_bad_input(write, Path(args.results), Path(args.doc), Path(args.figures), "make fidelity",
+                      Path(args.biased) if args.biased else None)
     print(f"wrote {args.doc} (fidelity section) and {args.figures}/fidelity.png")
 
 

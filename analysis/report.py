@@ -43,6 +43,31 @@ def markdown(df: pd.DataFrame, digits: int = 1) -> str:
     return "\n".join(lines)
 
 
+def replace_marked(doc: Path, begin: str, end: str, section: str, head: str = "") -> None:
+    """Put `section` (which starts with `begin` and ends with `end`) in place of the marked part of
+    `doc`, keeping the hand-written text around it; appended, after `head` for a new file, where
+    there is none. Written to a temporary file and renamed."""
+    doc = Path(doc)
+    old = doc.read_text() if doc.exists() else head
+    if begin in old and end in old:
+        before, rest = old.split(begin, 1)
+        whole = before + section + rest.split(end, 1)[1]
+    else:
+        whole = old.rstrip("\n") + ("\n\n" if old.strip() else "") + section + "\n"
+    tmp = doc.with_suffix(".tmp")
+    tmp.write_text(whole)
+    tmp.replace(doc)
+
+
+def exit_on_bad_input(fn, *args) -> object:
+    """fn(*args), or one `error:` line and exit 2 where it raises ValueError (DESIGN 8)."""
+    try:
+        return fn(*args)
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
+
+
 def write_stats(df: pd.DataFrame, out: Path, profile: str) -> list[Path]:
     """stats.md and its CSVs, from complete runs only; unfinished runs are counted, not used."""
     finals = stats.final_returns(complete_runs(df))

@@ -22,7 +22,7 @@ import yaml
 
 from . import stats
 from .load import complete_runs, copy_record, load_runs, run_versions
-from .report import markdown
+from .report import markdown, replace_marked
 
 GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "validate.yaml"
 # the generated part of docs/VALIDATION.md; text outside the markers is hand-written and kept
@@ -133,15 +133,7 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
         f"Runs found: {', '.join(f'{n} {s}' for s, n in sorted(states.items())) or 'none'}.", "",
         "## Per algorithm (complete runs)", "", markdown(stats.summary_table(finals), 1), "",
         "## Runs per algorithm and task (all states)", "", markdown(counts), "", END])
-    old = out.read_text() if out.exists() else ""
-    if BEGIN in old and END in old:
-        head, rest = old.split(BEGIN, 1)
-        whole = head + text + rest.split(END, 1)[1]
-    else:
-        whole = "# Validation: our implementations against outside references\n\n" + text + "\n"
-    tmp = out.with_suffix(".tmp")
-    tmp.write_text(whole)
-    tmp.replace(out)
+    replace_marked(out, BEGIN, END, text, head="# Validation: our implementations against outside references\n")
     return text
 
 

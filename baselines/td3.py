@@ -5,7 +5,6 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from mave import losses
 from mave.agent import ActorCritic
 from mave.buffer import Batch
 from mave.nets import BatchedMLP, TanhModeActor

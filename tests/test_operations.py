@@ -70,10 +70,10 @@ def test_status_cli_lists_runs_and_refuses_an_empty_profile(tmp_path):
     ok = subprocess.run([sys.executable, "-m", "sweeps.cli", "status", "--profile", "smoke",
                          "--results", str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert ok.returncode == 0 and "sac" in ok.stdout and "total: 1 runs" in ok.stdout
-    bad = subprocess.run([sys.executable, "-m", "sweeps.cli", "status", "--profile", "nope",
+    bad = subprocess.run([sys.executable, "-m", "sweeps.cli", "status", "--profile", "demo",
                           "--results", str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=60)
     lines = [x for x in bad.stderr.splitlines() if x.strip()]
-    assert bad.returncode == 2 and len(lines) == 1 and lines[0].startswith("error: no runs of profile 'nope'")
+    assert bad.returncode == 2 and len(lines) == 1 and lines[0].startswith("error: no runs of profile 'demo'")
 
 
 def test_plan_is_steps_over_the_recorded_rate_and_refuses_without_a_record(tmp_path):
@@ -86,7 +86,7 @@ def test_plan_is_steps_over_the_recorded_rate_and_refuses_without_a_record(tmp_p
     cfg = p.configs[p.jobs[0]]
     per_run = (cfg.total_steps - cfg.warmup_steps) / 50.0 / 3600
     assert rows["sac"]["core_hours"] == pytest.approx(2 * per_run)  # the two Hopper seeds
-    assert len(rows["sac"]["unknown"]) == 2 and "no bench record for sac or sac on Walker2d-v5" in rows["sac"]["unknown"]
+    assert len(rows["sac"]["unknown"]) == 2 and "no bench record for sac on Walker2d-v5" in rows["sac"]["unknown"]
     assert rows["brac"]["core_hours"] == 0 and len(rows["brac"]["unknown"]) == 4
     text = cost.plan_text(list(p.configs.values()), 4, rates)
     assert f"{2 * per_run:.1f}" in text and "6 runs have none" in text

@@ -265,4 +265,5 @@ def test_mbpo_ref_on_ant_writes_the_contract(tmp_path):
     header, rows = read_rows(folder / "eval.csv")
     assert header == COLUMNS and len(rows) == 3 and all(r["model_state_mse"] != "" for r in rows)
     config = json.loads((folder / "config.json").read_text())["config"]
-    assert config["mbpo_model_obs_dims"] == 27 and config["target_entropy"] == "-4"
+    # the authors' truncated Ant (27 dims) for policy, critic and model, recorded as gym.make's kwargs
+    assert config["env_kwargs"] == {"include_cfrc_ext_in_observation": False} and config["target_entropy"] == "-4"

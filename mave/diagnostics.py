@@ -16,6 +16,7 @@ from .buffer import ReplayBuffer
 from .config import Config
 from .envs import dims, make_env
 from .loop import read_checkpoint
+from .terminals import alive_rule
 
 COLUMNS = ["terminal_transitions", "alive_at_buffer_action", "alive_at_a_bar",
            "live_transitions", "terminal_at_buffer_action", "step"]
@@ -28,14 +29,16 @@ def model_terminal_calls(agent: MAVE, buffer: ReplayBuffer) -> dict:
       the rule calls alive (the model missed a fall it was trained on);
     - alive_at_a_bar: the same rows at a_bar ~ pi(.|s), the action the target uses;
     - terminal_at_buffer_action: the live rows whose s'_p the rule calls terminal (false falls).
+    The task's rule is applied under `model_terminal=buffer` too, to say what it would have masked.
     """
-    if agent.alive is None:
-        raise ValueError(f"{agent.cfg.env} has no termination rule here (or model_terminal=buffer)")
+    rule = alive_rule(agent.cfg.env)  # the task's rule, whichever mask the run's target used
+    if rule is None:
+        raise ValueError(f"{agent.cfg.env} has no termination rule here")
     n = buffer.size
     s, a, done = buffer.s[:n], buffer.a[:n], buffer.not_done[:n] == 0
 
     def alive(actions: torch.Tensor) -> torch.Tensor:
-        return agent.alive(agent.predict_next_state(s, actions))
+        return rule(agent.predict_next_state(s, actions))
     at_a, at_bar = alive(a), alive(agent.actor.sample(s)[0])
     terminal, live = int(done.sum()), int((~done).sum())
     return {"terminal_transitions": terminal, "live_transitions": live,

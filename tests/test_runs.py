@@ -267,3 +267,18 @@ def test_mbpo_ref_on_ant_writes_the_contract(tmp_path):
     config = json.loads((folder / "config.json").read_text())["config"]
     # the authors' truncated Ant (27 dims) for policy, critic and model, recorded as gym.make's kwargs
     assert config["env_kwargs"] == {"include_cfrc_ext_in_observation": False} and config["target_entropy"] == "-4"
+
+
+def test_terminals_reads_a_mave_runs_checkpoint_and_refuses_a_model_free_one(tmp_path, capsys):
+    from sweeps.cli import main
+    folder = run_one("mave-lin", "Hopper-v5", 0, "smoke", None, [], tmp_path)
+    main(["terminals", str(folder)])
+    header, row = (folder / "model_terminals.csv").read_text().splitlines()
+    values = dict(zip(header.split(","), row.split(",")))
+    assert int(values["terminal_transitions"]) + int(values["live_transitions"]) == int(values["step"])
+    assert 0.0 <= float(values["terminal_at_buffer_action"]) <= 1.0
+    sac = run_one("sac", "Pendulum-v1", 0, "smoke", None, [], tmp_path)
+    with pytest.raises(SystemExit) as err:
+        main(["terminals", str(sac)])
+    assert err.value.code == 2 and "is a sac run" in capsys.readouterr().err
+    assert not (sac / "model_terminals.csv").exists()

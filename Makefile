@@ -40,7 +40,7 @@ SWEEP_ARGS = --profile "$(PROFILE)" $(if $(SEEDS),--seeds "$(SEEDS)") $(if $(TAS
 # figures take PROFILE only when it was given; else the one profile the results hold
 PROFILE_GIVEN = $(if $(filter command line environment,$(origin PROFILE)),--profile "$(PROFILE)")
 
-.PHONY: install test test-fast run figures figure2 ablations figure2-ref validate bench fidelity evidence claims status plan
+.PHONY: install test test-fast run figures figure2 ablations figure2-ref validate bench bench-plan fidelity evidence claims status plan
 
 install: $(VENV)/.installed
 
@@ -114,3 +114,8 @@ run: install
 BENCH_TASKS ?= Hopper-v5,Humanoid-v5
 bench: install
 	$(PY) -m bench --tasks "$(BENCH_TASKS)" $(if $(BENCH_ALGOS),--algos "$(BENCH_ALGOS)")
+
+# one shorter measurement per (algorithm, task) of Figures 2 and 4 that the pairs leave out, so make
+# plan covers the paper grid (about 30 minutes on a quiet machine; never beside a sweep)
+bench-plan: install
+	$(PY) -m bench.plan_rates

@@ -86,12 +86,13 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
     return "\n".join(lines + ["", END])
 
 
-def write(path: Path, section: str) -> None:
-    """Replace the measured section of `path`, keeping the hand-written text around it."""
-    text = path.read_text() if path.exists() else f"# Benchmarks\n\n{START}\n{END}\n"
-    if START in text and END in text:
-        head, rest = text.split(START, 1)
-        text = head + section + rest.split(END, 1)[1]
+def write(path: Path, section: str, start: str = START, end: str = END) -> None:
+    """Replace the measured section of `path` (between `start` and `end`), keeping the hand-written
+    text around it."""
+    text = path.read_text() if path.exists() else f"# Benchmarks\n\n{start}\n{end}\n"
+    if start in text and end in text:
+        head, rest = text.split(start, 1)
+        text = head + section + rest.split(end, 1)[1]
     else:
         text = text.rstrip("\n") + "\n\n" + section + "\n"
     path.parent.mkdir(parents=True, exist_ok=True)

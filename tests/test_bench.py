@@ -118,3 +118,47 @@ def test_bench_refuses_an_unknown_row_in_one_line():
                          capture_output=True, text=True)
     assert res.returncode != 0
     assert res.stderr.strip() == "error: --algos: no bench row for nope"
+
+
+def test_plan_cells_measure_only_what_the_pairs_lack_and_feed_make_plan(tmp_path, monkeypatch):
+    """bench-plan fills the cells no pair measured, keeps the pairs, and make plan then prices
+    them (a pair's number wins where both exist)."""
+    import json
+
+    from bench import plan_rates
+    from sweeps import cost
+    record = tmp_path / "BENCHMARKS.json"
+    record.write_text(json.dumps({"pairs": [[{"algo": "sac", "env": "Hopper-v5", "sps": 100.0},
+                                             {"algo": "sb3-sac", "env": "Hopper-v5", "sps": 70.0}]]}))
+    assert plan_rates.missing_cells(json.loads(record.read_text()), ["sac", "brac"], ["Hopper-v5", "Ant-v5"]) == [
+        ("brac", "Hopper-v5"), ("sac", "Ant-v5"), ("brac", "Ant-v5")]
+    seen = []
+
+    class Inline:  # the cells measured in this process, with a fake throughput
+        def __init__(self, **_):
+            pass
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def submit(self, fn, algo, env, warmup, steps):
+            seen.append((algo, env))
+            from concurrent.futures import Future
+            f = Future()
+            f.set_result({"sps": 10.0 * len(seen)})
+            return f
+    monkeypatch.setattr(plan_rates, "ProcessPoolExecutor", Inline)
+    plan_rates.main(["--algos", "sac,brac", "--tasks", "Hopper-v5,Ant-v5", "--record", str(record)])
+    assert seen == [("brac", "Hopper-v5"), ("sac", "Ant-v5"), ("brac", "Ant-v5")]
+    data = json.loads(record.read_text())
+    assert data["pairs"][0][0]["sps"] == 100.0 and len(data["plan"]) == 3
+    rates = cost.recorded_rates(record)
+    assert rates[("sac", "Hopper-v5")] == 100.0 and rates[("brac", "Hopper-v5")] == 10.0
+    assert rates[("brac", "Ant-v5")] == 30.0
+    md = (tmp_path / "BENCHMARKS.md").read_text()
+    assert plan_rates.START in md and "| Ant-v5 | brac | 30.0 |" in md
+    with pytest.raises(SystemExit, match="no plan cell for nope"):
+        plan_rates.main(["--algos", "nope", "--record", str(record)])

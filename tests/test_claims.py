@@ -66,3 +66,16 @@ def test_claims_command_refuses_a_missing_record(tmp_path, capsys):
         claims.main(["--results", str(tmp_path / "nope"), "--doc", str(doc)])
     assert err.value.code == 2 and not doc.exists()
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_evidence_figures_draw_its_own_arms(tmp_path):
+    """make figures RESULTS=docs/evidence: Figure 2's layout over the grid's arms, the probes,
+    Figure 4 and the mechanism, without torch."""
+    from analysis.report import render_all
+    record(tmp_path)
+    for seed in range(2):
+        write_run(tmp_path, "mave-lin-squashed", "Hopper-v5", seed, STEPS, [900.0] * 10, profile="evidence",
+                  policy_std=[0.3] * 10)
+    _, written = render_all(tmp_path, tmp_path / "figs")
+    names = {p.name for p in written}
+    assert {"figure2.png", "probes.png", "figure4.png", "mechanism.png", "stats.md"} <= names

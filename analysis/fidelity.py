@@ -58,9 +58,10 @@ def terminal_calls(run_dir: Path) -> dict:
     """The share of the buffer's falls whose s'_p the rule calls alive (mave.diagnostics), or NaN."""
     path = run_dir / "model_terminals.csv"
     if not path.exists():
-        return {"falls_alive": np.nan, "falls_alive_abar": np.nan}
+        return {"falls_alive": np.nan, "falls_alive_abar": np.nan, "live_terminal_abar": np.nan}
     row = pd.read_csv(path).iloc[0]
-    return {"falls_alive": row["alive_at_buffer_action"], "falls_alive_abar": row["alive_at_a_bar"]}
+    return {"falls_alive": row["alive_at_buffer_action"], "falls_alive_abar": row["alive_at_a_bar"],
+            "live_terminal_abar": row.get("terminal_at_a_bar", np.nan)}
 
 
 def load_all(results: Path, biased: Path | None) -> tuple[pd.DataFrame, list[str]]:
@@ -86,7 +87,8 @@ def finals(df: pd.DataFrame) -> pd.DataFrame:
                      "final_return": f["final_return"], "auc": areas[(reading, algo, env, seed)],
                      "q_bias": last("q_bias"), "model_state_mse": last("model_state_mse"),
                      "model_reward_mse": last("model_reward_mse"), "policy_std": last("policy_std"),
-                     "falls_alive": run["falls_alive"].iloc[0], "falls_alive_abar": run["falls_alive_abar"].iloc[0]})
+                     "falls_alive": run["falls_alive"].iloc[0], "falls_alive_abar": run["falls_alive_abar"].iloc[0],
+                     "live_terminal_abar": run["live_terminal_abar"].iloc[0]})
     return pd.DataFrame(rows)
 
 
@@ -102,15 +104,21 @@ def arms_table(f: pd.DataFrame) -> pd.DataFrame:
                      "final mean": g["final_return"].mean(), "AUC": g["auc"].mean(),
                      "q_bias": g["q_bias"].mean(), "state MSE": g["model_state_mse"].mean(),
                      "reward MSE": g["model_reward_mse"].mean(), "policy std": g["policy_std"].mean(),
-                     "falls called alive (a / a_bar)": falls(g)})
+                     "falls called alive (a / a_bar)": falls(g),
+                     "live called terminal at a_bar": share(g["live_terminal_abar"])})
     return pd.DataFrame(rows)
+
+
+def share(x: pd.Series) -> str:
+    """A mean share as a percentage, or empty where no run measured it."""
+    return "" if x.isna().all() else f"{100 * x.mean():.1f}%"
 
 
 def falls(g: pd.DataFrame) -> str:
     """Mean share of the buffer's falls the rule calls alive, at the buffer's action and at a_bar."""
     if g["falls_alive"].isna().all():
         return ""
-    return f"{100 * g['falls_alive'].mean():.0f}% / {100 * g['falls_alive_abar'].mean():.0f}%"
+    return f"{share(g['falls_alive'])} / {share(g['falls_alive_abar'])}"
 
 
 def pairs_table(f: pd.DataFrame) -> pd.DataFrame:
@@ -203,7 +211,8 @@ def section(results: Path, command: str, biased: Path | None = None) -> str:
             "seeds; model errors are on stochastic-policy transitions (per state element for the state). "
             "Falls called alive: of the buffer's terminal transitions at the run's last checkpoint, the "
             "share whose s'_p = s + p(s, a) the termination rule calls alive, at the buffer's action a "
-            "and at a_bar ~ pi (`mave terminals`).", "",
+            "and at a_bar ~ pi (`mave terminals`); live called terminal: of the live transitions, the "
+            "share whose s'_p at a_bar the rule calls terminal.", "",
             markdown(arms_table(f), 3), "",
             "### Pairs", "", markdown(pairs_table(f)), ""]
     if unfinished:

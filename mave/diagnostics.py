@@ -19,7 +19,7 @@ from .loop import read_checkpoint
 from .terminals import alive_rule
 
 COLUMNS = ["terminal_transitions", "alive_at_buffer_action", "alive_at_a_bar",
-           "live_transitions", "terminal_at_buffer_action", "step"]
+           "live_transitions", "terminal_at_buffer_action", "terminal_at_a_bar", "step"]
 
 
 @torch.no_grad()
@@ -28,7 +28,8 @@ def model_terminal_calls(agent: MAVE, buffer: ReplayBuffer) -> dict:
     - alive_at_buffer_action: the buffer's terminal rows whose s'_p, at the buffer's own action,
       the rule calls alive (the model missed a fall it was trained on);
     - alive_at_a_bar: the same rows at a_bar ~ pi(.|s), the action the target uses;
-    - terminal_at_buffer_action: the live rows whose s'_p the rule calls terminal (false falls).
+    - terminal_at_buffer_action, terminal_at_a_bar: the live rows whose s'_p the rule calls terminal,
+      at each action (at a_bar a fall may be real: another action; at a it is the model's error).
     The task's rule is applied under `model_terminal=buffer` too, to say what it would have masked.
     """
     rule = alive_rule(agent.cfg.env)  # the task's rule, whichever mask the run's target used
@@ -44,7 +45,8 @@ def model_terminal_calls(agent: MAVE, buffer: ReplayBuffer) -> dict:
     return {"terminal_transitions": terminal, "live_transitions": live,
             "alive_at_buffer_action": float(at_a[done].float().mean()) if terminal else None,
             "alive_at_a_bar": float(at_bar[done].float().mean()) if terminal else None,
-            "terminal_at_buffer_action": float((~at_a[~done]).float().mean()) if live else None}
+            "terminal_at_buffer_action": float((~at_a[~done]).float().mean()) if live else None,
+            "terminal_at_a_bar": float((~at_bar[~done]).float().mean()) if live else None}
 
 
 def measure_run(run_dir: Path) -> dict:

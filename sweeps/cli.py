@@ -168,7 +168,7 @@ def terminals(runs: list[str]) -> None:
         print(f"{run}: {row['terminal_transitions']} falls in the buffer at step {row['step']}; the rule calls "
               f"s'_p alive on {share(row['alive_at_buffer_action'])} of them at the buffer's action, "
               f"{share(row['alive_at_a_bar'])} at a_bar; it calls {share(row['terminal_at_buffer_action'])} "
-              "of the live transitions terminal")
+              f"of the live transitions terminal at the buffer's action, {share(row['terminal_at_a_bar'])} at a_bar")
     if failed:
         sys.exit(2)
 

@@ -366,7 +366,7 @@ def test_fidelity_report_counts_complete_runs_and_names_a_clear_gap(tmp_path):
               done=False)
     run = tmp_path / "record" / "default" / "fidelity" / "mave-lin" / "Hopper-v5" / "seed_0"
     (run / "model_terminals.csv").write_text("terminal_transitions,alive_at_buffer_action,alive_at_a_bar,"
-                                             "live_transitions,terminal_at_buffer_action,step\n40,0.25,0.5,900,0.01,25000\n")
+                                             "live_transitions,terminal_at_buffer_action,terminal_at_a_bar,step\n40,0.25,0.5,900,0.01,0.1,25000\n")
     biased = tmp_path / "old"
     for algo, level in (("sac", 500.0), ("mave-lin", 480.0)):
         for seed in range(3):
@@ -379,7 +379,7 @@ def test_fidelity_report_counts_complete_runs_and_names_a_clear_gap(tmp_path):
     old_pair = [line for line in text.splitlines() if line.startswith("| Hopper-v5 | mave-lin [biased:default]")]
     assert len(old_pair) == 1 and "(biased gradient)" in old_pair[0] and "-20.0" in old_pair[0]
     arm_rows = [line for line in text.splitlines() if line.startswith("| Hopper-v5 | default | mave-lin |")]
-    assert len(arm_rows) == 1 and "25% / 50%" in arm_rows[0]  # the falls the rule calls alive
+    assert len(arm_rows) == 1 and "25.0% / 50.0%" in arm_rows[0] and "10.0%" in arm_rows[0]  # the falls the rule calls alive
     assert text.startswith("# head") and text.rstrip().endswith("tail") and "old" not in text
     pairs = [line for line in text.splitlines() if line.startswith("| Hopper-v5 | mave-lin [default]")]
     assert len(pairs) == 1 and "| lower |" in pairs[0] and "-900.0" in pairs[0]

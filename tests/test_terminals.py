@@ -90,4 +90,4 @@ def test_model_terminal_calls_count_the_falls_the_rule_calls_alive():
     assert out["terminal_transitions"] == 4 and out["live_transitions"] == 4
     assert out["alive_at_buffer_action"] == 0.5  # z 1.2 and 1.3: falls the model's s'_p misses
     assert out["alive_at_a_bar"] == 0.5  # s'_p = s whatever the action
-    assert out["terminal_at_buffer_action"] == 0.25  # z 0.65
+    assert out["terminal_at_buffer_action"] == out["terminal_at_a_bar"] == 0.25  # z 0.65

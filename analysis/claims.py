@@ -235,7 +235,7 @@ def cost_claim(claim: Claim, bench: dict | None) -> list[dict]:
         (mave, sac1), (mbpo, sac2) = extra[("mave", env)], extra[("mbpo", env)]
         share = (mave - sac1) / (mbpo - sac2)
         result = "reproduced" if share < 0.25 else "contradicted" if share >= 1.0 else "not reproduced"
-        out.append(row(claim, env, "mave, sac, mbpo (make bench)", "one timed run each", "bench",
+        out.append(row(claim, env, "mave, sac, mbpo (make bench)", "the pairs' mean steps/s", "bench",
                        f"ms/step: mave {mave:.1f}, sac {sac1:.1f}; mbpo {mbpo:.1f}, sac {sac2:.1f}; MAVE's extra is "
                        f"{100 * share:.0f}% of MBPO's (reproduced below 25%)", "", result, "this budget"))
     return out

@@ -161,9 +161,9 @@ def spread(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> dict:
                verdict(claim, -1, final[1], final[2]), PAPER_BUDGET, b=b)
 
 
-def level(claim: Claim, runs: pd.DataFrame, env: str, algo: str, target: float, col: str = "final_return") -> dict:
+def level(claim: Claim, runs: pd.DataFrame, env: str, algo: str, target: float) -> dict:
     """A number the paper gives at its budget (claims 3, 5b): what we measured; never decided here."""
-    x = values(runs, algo, env, col)
+    x = values(runs, algo, env, "final_return")
     budget = budget_words(runs[runs["env"] == env])
     if len(x) == 0:
         return row(claim, env, algo, "0", budget, "not run", "", "undecided: not run",

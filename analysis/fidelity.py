@@ -77,14 +77,12 @@ def finals(df: pd.DataFrame) -> pd.DataFrame:
     """Per run: final return (last 10% of evaluations), mean return over all (area under the
     curve over steps), and the last q_bias, model errors and policy std measured."""
     rows = []
-    areas = {(r.reading, r.algo, r.env, r.seed): r.auc for reading, g in df.groupby("reading")
-             for r in stats.curve_areas(g).assign(reading=reading).itertuples()}
     for (reading, algo, env, seed), run in df.groupby(["reading", "algo", "env", "seed"]):
         run = run.sort_values("step")
         last = lambda col: run[col].dropna().iloc[-1] if run[col].notna().any() else np.nan  # noqa: E731
         f = stats.final_returns(run.assign(profile=PROFILE)).iloc[0]
         rows.append({"reading": reading, "algo": algo, "env": env, "seed": seed,
-                     "final_return": f["final_return"], "auc": areas[(reading, algo, env, seed)],
+                     "final_return": f["final_return"], "auc": stats.curve_areas(run)["auc"].iloc[0],
                      "q_bias": last("q_bias"), "model_state_mse": last("model_state_mse"),
                      "model_reward_mse": last("model_reward_mse"), "policy_std": last("policy_std"),
                      "falls_alive": run["falls_alive"].iloc[0], "falls_alive_abar": run["falls_alive_abar"].iloc[0],

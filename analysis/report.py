@@ -54,6 +54,7 @@ def replace_marked(doc: Path, begin: str, end: str, section: str, head: str = ""
         whole = before + section + rest.split(end, 1)[1]
     else:
         whole = old.rstrip("\n") + ("\n\n" if old.strip() else "") + section + "\n"
+    doc.parent.mkdir(parents=True, exist_ok=True)
     tmp = doc.with_suffix(".tmp")
     tmp.write_text(whole)
     tmp.replace(doc)

@@ -106,10 +106,10 @@ class SB3Run:
     def __init__(self, cfg: Config, run_dir: Path):
         torch.set_num_threads(1)
         self.cfg, self.run_dir = cfg, Path(run_dir)
-        self.env = make_env(cfg.env)
+        self.env = make_env(cfg.env, **cfg.env_kwargs)
         self.model = build_model(cfg, self.env)
         self.view = SB3View(self.model, soft=cfg.agent == "sb3-sac")
-        self.runner = EpisodeRunner(cfg.env, max(cfg.eval_episodes, cfg.qbias_episodes))
+        self.runner = EpisodeRunner(cfg.env, max(cfg.eval_episodes, cfg.qbias_episodes), **cfg.env_kwargs)
         self.log = runlog.RunLog(self.run_dir)
 
     def prepare(self) -> None:

@@ -17,6 +17,9 @@ from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
 
+from mave.runlog import atomic_write
+from sweeps.cost import rates_of
+
 from .report import machine, write
 from .throughput import measure
 
@@ -29,8 +32,7 @@ START, END = "<!-- bench-plan:start -->", "<!-- bench-plan:end -->"
 
 def missing_cells(record: dict, algos, tasks) -> list[tuple[str, str]]:
     """(algo, env) cells that neither the pairs nor an earlier plan measurement hold."""
-    have = {(m["algo"], m["env"]) for pair in record.get("pairs", []) for m in pair}
-    have |= {(m["algo"], m["env"]) for m in record.get("plan", [])}
+    have = rates_of(record)
     return [(a, e) for e in tasks for a in algos if (a, e) not in have]
 
 
@@ -49,13 +51,6 @@ def section(cells: list[dict], steps: int, warmup: int) -> str:
              "| task | algorithm | steps/s |", "|---|---|---:|"]
     lines += [f"| {c['env']} | {c['algo']} | {c['sps']:.1f} |" for c in sorted(cells, key=lambda c: (c["env"], c["algo"]))]
     return "\n".join(lines + ["", END])
-
-
-def write_record(path: Path, record: dict) -> None:
-    """The JSON record, through a temporary file and a rename."""
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(record, indent=1) + "\n")
-    os.replace(tmp, path)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -83,7 +78,7 @@ def main(argv: list[str] | None = None) -> None:
             measured.append({"algo": algo, "env": env, "sps": out["sps"]})
             print(f"  {out['sps']:.1f} steps/s", flush=True)
             record = merged(record, measured[-1:])  # kept after every cell: a stopped run loses one
-            write_record(record_path, record)
+            atomic_write(record_path, json.dumps(record, indent=1) + "\n")
     write(record_path.with_suffix(".md"), section(record.get("plan", []), args.steps, args.warmup), START, END)
     print(f"{len(measured)} cells measured into {record_path}")
 

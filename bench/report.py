@@ -88,14 +88,6 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
 
 def write(path: Path, section: str, start: str = START, end: str = END) -> None:
     """Replace the measured section of `path` (between `start` and `end`), keeping the hand-written
-    text around it."""
-    text = path.read_text() if path.exists() else f"# Benchmarks\n\n{start}\n{end}\n"
-    if start in text and end in text:
-        head, rest = text.split(start, 1)
-        text = head + section + rest.split(end, 1)[1]
-    else:
-        text = text.rstrip("\n") + "\n\n" + section + "\n"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    text around it (analysis.report.replace_marked)."""
+    from analysis.report import replace_marked
+    replace_marked(path, start, end, section, head="# Benchmarks\n")

@@ -245,8 +245,9 @@ class GaussianPolicy(TanhModeActor):
         """
         mean, std = self.distribution(s)
         noise = torch.randn_like(mean)
-        a, logp = self.action_and_log_prob(mean, std, noise)
-        return a, clipped_normal_expected_log_prob(mean, std) if self.clipped_log_prob else logp
+        if self.clipped_log_prob:  # the sampled log-prob is not needed: only its expectation
+            return (mean + std * noise).clamp(-1.0, 1.0), clipped_normal_expected_log_prob(mean, std)
+        return self.action_and_log_prob(mean, std, noise)
 
     def action_and_log_prob(self, mean: torch.Tensor, std: torch.Tensor,
                             noise: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

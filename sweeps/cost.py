@@ -28,6 +28,11 @@ def recorded_rates(path: Path | None = None) -> dict[tuple[str, str], float]:
         record = json.loads(Path(path or BENCH).read_text())
     except (OSError, ValueError):
         return {}
+    return rates_of(record)
+
+
+def rates_of(record: dict) -> dict[tuple[str, str], float]:
+    """(agent, env) -> steps/s of a bench record's contents."""
     # make bench's pairs first; make bench-plan's single cells where no pair measured the algorithm
     rates = {(m["algo"], m["env"]): float(m["sps"]) for m in record.get("plan", [])}
     rates.update({(m["algo"], m["env"]): float(m["sps"]) for pair in record.get("pairs", []) for m in pair})

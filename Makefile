@@ -44,16 +44,35 @@ PROFILE_GIVEN = $(if $(filter command line environment,$(origin PROFILE)),--prof
 
 install: $(VENV)/.installed
 
+# torch into the venv at $(1): the CPU build unless there is a GPU (or macOS)
+define install_torch
+	@if nvidia-smi -L >/dev/null 2>&1 || [ "$$(uname -s)" = Darwin ]; then \
+		echo "installing torch $(TORCH_VERSION) into $(1) (default build: GPU found, or macOS)"; \
+		$(1)/bin/pip install -q "torch==$(TORCH_VERSION)"; \
+	else \
+		echo "installing torch $(TORCH_VERSION)+cpu into $(1) (no GPU found)"; \
+		$(1)/bin/pip install -q "torch==$(TORCH_VERSION)+cpu" --extra-index-url $(TORCH_CPU_INDEX); \
+	fi
+endef
+
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	@if nvidia-smi -L >/dev/null 2>&1 || [ "$$(uname -s)" = Darwin ]; then \
-		echo "installing torch $(TORCH_VERSION) (default build: GPU found, or macOS)"; \
-		$(PIP) install -q "torch==$(TORCH_VERSION)"; \
-	else \
-		echo "installing torch $(TORCH_VERSION)+cpu (no GPU found)"; \
-		$(PIP) install -q "torch==$(TORCH_VERSION)+cpu" --extra-index-url $(TORCH_CPU_INDEX); \
-	fi
+	$(call install_torch,$(VENV))
 	$(PIP) install -q -e ".[dev]"
+	@touch $@
+
+# SBX's own environment for make bench's reference row: SBX, CPU jax, gymnasium and SB3's torch, nothing
+# of the project (bench/sbx_ref.py runs there alone); the bench extra puts the same SBX in .venv, the control
+SBX_VENV := .venv-sbx
+SBX_PACKAGES := "sbx-rl>=0.20" "jax[cpu]>=0.4" "gymnasium[mujoco]>=1.0"
+$(SBX_VENV)/.installed:
+	$(PYTHON) -m venv $(SBX_VENV)
+	$(call install_torch,$(SBX_VENV))
+	$(SBX_VENV)/bin/pip install -q $(SBX_PACKAGES)
+	@touch $@
+
+$(VENV)/.bench-installed: $(VENV)/.installed
+	$(PIP) install -q -e ".[bench]"
 	@touch $@
 
 test: install
@@ -112,7 +131,7 @@ run: install
 
 # steps/s against Stable-Baselines3 and the cost of evaluation, into docs/BENCHMARKS.md
 BENCH_TASKS ?= Hopper-v5,Humanoid-v5
-bench: install
+bench: install $(VENV)/.bench-installed $(SBX_VENV)/.installed
 	$(PY) -m bench --tasks "$(BENCH_TASKS)" $(if $(BENCH_ALGOS),--algos "$(BENCH_ALGOS)")
 
 # one shorter measurement per (algorithm, task) of Figures 2 and 4 that the pairs leave out, so make

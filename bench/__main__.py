@@ -1,6 +1,7 @@
 """`python -m bench`: throughput pairs on each task, then evaluation cost, into docs/BENCHMARKS.md.
 
-Each measurement runs in its own process under this one, one at a time and on one torch thread:
+Each measurement runs in a fresh process of its own under this one (SBX's in its own environment,
+bench/sbx_ref.py), one at a time and on one thread:
 two jobs side by side on this 2-vCPU machine slow each other by up to half, and by how much
 depends on the partner. A ratio is taken between the two runs of one pair, measured back to back.
 """
@@ -12,6 +13,7 @@ import os
 import statistics
 import sys
 from concurrent.futures import ProcessPoolExecutor
+from importlib import metadata
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -25,6 +27,7 @@ from .report import PAIRS, render, what_runs, write
 from .throughput import measure
 
 ROOT = Path(__file__).resolve().parent.parent
+CORE = 0  # every measurement runs on this core alone
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -38,6 +41,8 @@ def main(argv: list[str] | None = None) -> None:
                    "alternating which goes first (2: ours, theirs, theirs, ours)")
     p.add_argument("--algos", default="", help="only the rows whose 'ours' is one of these (comma-separated; "
                    "default all: " + ",".join(dict.fromkeys(p[0] for p in PAIRS)) + ")")
+    p.add_argument("--sbx-python", default=str(ROOT / ".venv-sbx" / "bin" / "python"),
+                   help="the interpreter of SBX's own environment (make bench builds .venv-sbx)")
     p.add_argument("--out", default=str(ROOT / "docs" / "BENCHMARKS.md"))
     args = p.parse_args(argv)
     if args.steps <= 0 or args.warmup < 0 or args.warmup % args.steps:
@@ -57,27 +62,46 @@ def main(argv: list[str] | None = None) -> None:
     except EnvError as err:
         sys.exit(f"error: {err}")
     os.environ["OMP_NUM_THREADS"] = "1"  # inherited by the workers
-    pairs, skipped = [], []
-    with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
+    sbx_alone = sbx_ref.available(args.sbx_python)
+    sbx_control = sbx_ref.available(sys.executable)  # the same script in the project's environment
+    pairs, skipped, controls = [], [], []
+    # a fresh process for every measurement, none in one that an earlier run has used, each on one
+    # core (the same one), so a reference that starts threads gets no more of the machine than ours
+    with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn"), max_tasks_per_child=1,
+                             initializer=sbx_ref.pin, initargs=(CORE,)) as pool:
         for env in tasks:
             for ours, reference, _, _ in PAIRS:
                 if args.algos and ours not in args.algos:
                     continue
-                if reference == "sbx-sac" and not sbx_ref.available():
+                if reference == "sbx-sac" and not sbx_alone:
                     skipped.append(f"{env}: {ours} against {reference}")
-                    print(f"{env}: SBX skipped (not installed; pip install -e '.[bench]')", flush=True)
+                    print(f"{env}: SBX skipped (no SBX environment at {args.sbx_python}; make bench builds it)",
+                          flush=True)
                     continue
                 print(f"{env}: {ours} against {reference} ...", flush=True)
-                runs = {ours: [], reference: []}
+                runs, found, cores = {ours: [], reference: [], "control": []}, {}, []
                 for r in range(args.repeats):  # alternate who goes first, so drift hits both alike
                     for algo in (ours, reference) if r % 2 == 0 else (reference, ours):
+                        if algo == "sbx-sac":
+                            # SBX alone, then the control in the project's environment, back to back
+                            pythons = [args.sbx_python] + ([sys.executable] if sbx_control else [])
+                            for key, python in zip((algo, "control"), pythons):
+                                out = sbx_ref.run_alone(python, env, args.warmup, args.steps, sbx_settings(), CORE)
+                                runs[key].append(out["sps"])
+                                found.setdefault(key, out["versions"])
+                                cores += [out["cores"]] if key == algo else []
+                            continue
                         name, sets = what_runs(algo)
-                        job = ((sbx_ref.measure_sbx, env, args.warmup, args.steps) if algo == "sbx-sac"
-                               else (measure, name, env, args.warmup, args.steps, sets))
-                        runs[algo].append(pool.submit(*job).result()["sps"])
-                pairs.append(tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a]}
-                                   for a in (ours, reference)))
-                print(f"  {runs[ours]} vs {runs[reference]} steps/s", flush=True)
+                        runs[algo].append(pool.submit(measure, name, env, args.warmup, args.steps, sets).result()["sps"])
+                pairs.append(tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a],
+                                    "versions": found.get(a, reference_versions(a)),
+                                    **({"cores": cores} if a == "sbx-sac" else {})} for a in (ours, reference)))
+                if runs["control"]:
+                    controls.append({"env": env, "alone": runs[reference], "control": runs["control"],
+                                     "versions": found["control"]})
+                print(f"  {runs[ours]} vs {runs[reference]} steps/s"
+                      + (f" (SBX in the project's environment: {runs['control']})" if runs["control"] else ""),
+                      flush=True)
         evals = []
         for env in eval_tasks:
             print(f"{env}: evaluation cost ...", flush=True)
@@ -87,13 +111,28 @@ def main(argv: list[str] | None = None) -> None:
     # the loader's large allocations (docs/BENCHMARKS.md)
     with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
         loading = pool.submit(measure_loading).result()
-    text = render(pairs, evals, args, loading, skipped)
+    text = render(pairs, evals, args, loading, skipped, controls)
     print(text)
     out = Path(args.out)
     write(out, text)
     # the raw numbers beside the page, for anyone who wants to compare runs
-    out.with_suffix(".json").write_text(json.dumps({"pairs": pairs, "evaluations": evals, "loading": loading},
+    out.with_suffix(".json").write_text(json.dumps({"pairs": pairs, "evaluations": evals, "loading": loading,
+                                                    "sbx_controls": controls},
                                                    indent=1) + "\n")
+
+
+def sbx_settings() -> dict:
+    """Table 1's settings for SBX's SAC, as our sac runs them (mave.config's defaults)."""
+    from mave.config import Config
+    cfg = Config()
+    return {"lr": cfg.lr_actor, "batch_size": cfg.batch_size, "tau": cfg.tau_critic, "gamma": cfg.gamma,
+            "alpha": cfg.alpha, "explore_noise": cfg.explore_noise, "hidden": cfg.hidden}
+
+
+def reference_versions(algo: str) -> dict[str, str]:
+    """The packages an SB3 row ran on (the project's environment); none for ours."""
+    names = ("stable_baselines3", "torch", "gymnasium", "mujoco") if algo.startswith("sb3-") else ()
+    return {name: metadata.version(name) for name in names}
 
 
 if __name__ == "__main__":

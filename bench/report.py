@@ -8,10 +8,27 @@ import re
 from importlib import metadata
 from pathlib import Path
 
-# (ours, reference, the least ours / reference in steps/s the project asks for, how it was put)
-PAIRS = [("sac", "sac-eager", None, ""), ("sac", "sbx-sac", 1.0, ">= 1.0"), ("sac", "sb3-sac", 1.4, ">= 1.4"),
-         ("td3", "sb3-td3", 1.3, ">= 1.3"), ("mave", "sac", 1 / 1.9, "time <= 1.9x"), ("mbpo", "sac", None, ""),
-         ("mbpo-ref", "sac", None, "")]
+# (ours, reference, the least ours / reference in steps/s the project asks for (one number, or one
+# per task), how it is put); issue 23 asks 1.1x SBX on Hopper-v5, 1.0x on Humanoid-v5, 1.5x SB3
+PAIRS = [("sac", "sac-eager", None, ""), ("sac", "sbx-sac", {"Hopper-v5": 1.1, "Humanoid-v5": 1.0}, ">= {}"),
+         ("sac", "sb3-sac", 1.5, ">= {}"), ("td3", "sb3-td3", 1.3, ">= {}"), ("mave", "sac", 1 / 1.9, "time <= 1.9x"),
+         ("mbpo", "sac", None, ""), ("mbpo-ref", "sac", None, "")]
+
+
+def asked(need, env: str) -> float | None:
+    """The least ratio asked of a row on `env`."""
+    return need.get(env) if isinstance(need, dict) else need
+
+
+def noise_check(alone: list[float], control: list[float], floor: float = 0.10) -> tuple[float, float, bool]:
+    """SBX in the project's environment against SBX alone: (control / alone in mean steps/s, the
+    run-to-run noise, whether they agree within it). The noise is the largest relative range of
+    either set's runs, and at least `floor` (one run here varies 20-30% from minute to minute)."""
+    def spread(xs: list[float]) -> float:
+        return (max(xs) - min(xs)) / (sum(xs) / len(xs)) if len(xs) > 1 else 0.0
+    ratio = (sum(control) / len(control)) / (sum(alone) / len(alone))
+    noise = max(floor, spread(alone), spread(control))
+    return ratio, noise, abs(ratio - 1.0) <= noise
 # what a row's name runs: the algorithm and the settings over its paper profile. Ours run the paper
 # profile as it is (the whole update compiled); sac-eager is the same sac with compile off; SB3's
 # SAC runs at Table 1's entropy settings, as the sac it is timed against (its preset is sac-ref's)
@@ -43,25 +60,28 @@ def runs(m: dict) -> str:
 
 
 def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dict | None = None,
-           skipped: list[str] | None = None) -> str:
+           skipped: list[str] | None = None, controls: list[dict] | None = None) -> str:
     lines = [START, "", f"Measured {datetime.date.today()} by `make bench` on: {machine()}.", "",
              f"Training throughput: {args.warmup} warm-up steps, then twice {args.steps} steps, timed over "
-             "the second (the first pays for compiling), one torch thread, one run at a time; each "
+             "the second (the first pays for compiling), one run at a time, each in a fresh process pinned to one "
+             "core (one torch thread; SBX's XLA single-threaded); each "
              f"algorithm of a row ran {args.repeats} times, alternating with the other, and steps/s is their "
              "mean (the runs in brackets). Ours run the paper profile, whose update is compiled whole "
              "(`compile=default`); `sac-eager` is the same sac with `compile=off`.", "",
              "| task | ours | steps/s | against | steps/s | ratio | asked | |", "|---|---|---:|---|---:|---:|---:|---|"]
     sps = {}
     for ours, ref in pairs:
-        _, _, need, asked = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
+        _, _, need, put = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
+        need = asked(need, ours["env"])
         ratio = ours["sps"] / ref["sps"]
         verdict = "" if need is None else ("met" if ratio >= need else "**not met**")
         lines.append(f"| {ours['env']} | {ours['algo']} | {runs(ours)} | {ref['algo']} | {runs(ref)} "
-                     f"| {ratio:.2f} | {asked} | {verdict} |")
+                     f"| {ratio:.2f} | {put.format(need) if need is not None else ''} | {verdict} |")
         sps.setdefault((ours["env"], ours["algo"]), ours["sps"])
         sps.setdefault((ref["env"], ref["algo"]), ref["sps"])
     if skipped:
-        lines += ["", "Skipped, SBX not installed (`pip install -e '.[bench]'`): " + "; ".join(skipped) + "."]
+        lines += ["", "Skipped, no SBX environment (`make bench` builds .venv-sbx): " + "; ".join(skipped) + "."]
+    lines += reference_lines(pairs, controls or [])
     lines += ["", "A ratio is ours / against in steps/s; mave's time per step is 1 / ratio times sac's. "
               "sbx-sac is SBX's SAC at the same settings, timed over the second block of steps after "
               "warm-up (XLA compiles during the first).", "",
@@ -84,6 +104,33 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
                   f"{loading['rows']:,} rows, one evaluation every 500 steps to 3M): {loading['seconds']:.1f} s "
                   f"(asked < 5 s: {verdict})."]
     return "\n".join(lines + ["", END])
+
+
+def reference_lines(pairs: list[tuple[dict, dict]], controls: list[dict]) -> list[str]:
+    """What each reference ran on, and the check that SBX's row is SBX at its own speed."""
+    seen = {}
+    for _, ref in pairs:
+        if ref.get("versions") and ref["algo"].startswith(("sb3-", "sbx-")):  # the outside references
+            seen.setdefault(ref["algo"], ref["versions"])
+    lines = []
+    if seen:
+        lines += ["", "References ran on: " + "; ".join(
+            f"{algo}: " + ", ".join(f"{p} {v}" for p, v in found.items()) for algo, found in seen.items())
+            + ". sbx-sac runs alone: bench/sbx_ref.py in a fresh interpreter of SBX's own environment "
+              "(.venv-sbx), importing nothing of the project."]
+    for _, ref in pairs:
+        if ref.get("cores"):
+            lines += ["", f"{ref['algo']} on {ref['env']} kept {', '.join(f'{x:.2f}' for x in ref['cores'])} cores "
+                          "busy over its timed steps (its CPU time over the wall time; every run is pinned to one core)."]
+    for c in controls:
+        ratio, noise, agree = noise_check(c["alone"], c["control"])
+        lines += ["", f"Check, {c['env']}: the same SBX script in the project's environment ran "
+                      f"{', '.join(f'{x:.1f}' for x in c['control'])} steps/s against "
+                      f"{', '.join(f'{x:.1f}' for x in c['alone'])} alone: {ratio:.2f}x, "
+                      + (f"within the run-to-run noise (+-{noise:.0%})." if agree
+                         else f"**outside the run-to-run noise (+-{noise:.0%})**: the project's environment "
+                              "changes SBX's speed, and the row above is SBX alone.")]
+    return lines
 
 
 def write(path: Path, section: str, start: str = START, end: str = END) -> None:

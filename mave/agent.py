@@ -68,6 +68,8 @@ class ActorCritic:
         self.updates = 0
         # compile: the whole iteration as one torch.compile'd function (`update`)
         self.compiled = cfg.compile != "off"
+        self.cudagraphs = (self.compiled and self.device.type == "cuda"
+                           and torch._inductor.list_mode_options(cfg.compile).get("triton.cudagraphs", False))
         self.k_input = torch.zeros((), device=self.device)
         self.compiled_iteration = None
 
@@ -132,8 +134,8 @@ class ActorCritic:
         else:
             out = self.iteration(batch, k, actor_due, targets_due)
         self.updates += 1
-        # detached copies: a CUDA graph's outputs are overwritten by its next replay
-        return {name: loss.detach().clone() if self.compiled else loss.detach() for name, loss in out.items()}
+        # copies under CUDA graphs only: a graph's outputs are overwritten by its next replay
+        return {name: loss.detach().clone() if self.cudagraphs else loss.detach() for name, loss in out.items()}
 
     def iteration(self, batch: Batch, k, actor_due: bool, targets_due: bool) -> dict[str, torch.Tensor]:
         """Critic (line 10), actor (line 11), alpha when learned, model (lines 12-13), targets (line 14)."""

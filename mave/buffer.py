@@ -31,6 +31,9 @@ class ReplayBuffer:
         self.r = torch.zeros(capacity, device=self.device)
         self.s_next = torch.zeros(capacity, self.obs_dim, device=self.device)
         self.not_done = torch.zeros(capacity, device=self.device)
+        # on CPU, NumPy views of the same storage: a row written from NumPy costs a microsecond, where
+        # torch's indexing costs several (one environment step writes five)
+        self.host = [getattr(self, name).numpy() for name in self.FIELDS] if self.device.type == "cpu" else None
         self.ptr = 0
         self.size = 0
 
@@ -54,11 +57,13 @@ class ReplayBuffer:
 
     def add(self, s: np.ndarray, a: np.ndarray, r: float, s_next: np.ndarray, terminated: bool) -> None:
         i = self.ptr
-        self.s[i] = torch.as_tensor(s)
-        self.a[i] = torch.as_tensor(a)
-        self.r[i] = float(r)
-        self.s_next[i] = torch.as_tensor(s_next)
-        self.not_done[i] = 0.0 if terminated else 1.0
+        row = (s, a, float(r), s_next, 0.0 if terminated else 1.0)
+        if self.host is not None:
+            for store, value in zip(self.host, row):
+                store[i] = value
+        else:
+            for name, value in zip(self.FIELDS, row):
+                getattr(self, name)[i] = torch.as_tensor(value)
         self.ptr = (i + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
@@ -78,7 +83,8 @@ class ReplayBuffer:
 
     def sample(self, batch_size: int, generator: torch.Generator) -> Batch:
         idx = torch.randint(0, self.size, (batch_size,), generator=generator, device=self.device)
-        return Batch(self.s[idx], self.a[idx], self.r[idx], self.s_next[idx], self.not_done[idx])
+        # index_select: the same rows as self.s[idx] at half the cost of advanced indexing
+        return Batch(*(torch.index_select(getattr(self, name), 0, idx) for name in self.FIELDS))
 
     def state_dict(self) -> dict:
         n = self.size

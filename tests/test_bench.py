@@ -42,13 +42,13 @@ def test_replay_reproduces_the_recorded_trajectory():
 
 
 def test_report_keeps_the_hand_written_text(tmp_path):
-    pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 70.0, "runs": [69.0, 71.0]},
+    pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 75.0, "runs": [74.0, 76.0]},
               {"algo": "sb3-sac", "env": "Hopper-v5", "sps": 50.0, "runs": [50.0, 50.0]}),
              ({"algo": "mave", "env": "Hopper-v5", "sps": 30.0}, {"algo": "sac", "env": "Hopper-v5", "sps": 60.0})]
     evals = [{"env": "Hopper-v5", "steps": 10000, "bare_steps_per_s": 5000.0, "rollout_s": 2.2, "bare_s": 2.0,
               "evaluate_s": 3.0, "ratio": 1.1}]
     section = render(pairs, evals, Namespace(warmup=5000, steps=1000, repeats=2))
-    assert "| Hopper-v5 | sac | 70.0 (69.0, 71.0) | sb3-sac | 50.0 (50.0, 50.0) | 1.40 | >= 1.4 | met |" in section
+    assert "| Hopper-v5 | sac | 75.0 (74.0, 76.0) | sb3-sac | 50.0 (50.0, 50.0) | 1.50 | >= 1.5 | met |" in section
     assert "| Hopper-v5 | mave | 30.0 | sac | 60.0 | 0.50 | time <= 1.9x | **not met** |" in section
     # evaluation's share of training for mave: 3 s against 500 steps at 30 steps/s
     assert "| 15% |" in section
@@ -57,7 +57,7 @@ def test_report_keeps_the_hand_written_text(tmp_path):
     write(doc, section)
     text = doc.read_text()
     assert "old numbers" not in text and "intro" in text and "## Profiles\nkept" in text
-    assert text.count(START) == 1 and "70.0" in text
+    assert text.count(START) == 1 and "75.0" in text
 
 
 @pytest.mark.parametrize("args,message", [(["--steps", "300"], "must be positive and divide --warmup"),
@@ -84,21 +84,57 @@ def test_loading_line_and_the_synthetic_paper_grid(tmp_path):
     assert "3.2 s (asked < 5 s: met)" in fast and "7.9 s (asked < 5 s: **not met**)" in slow
 
 
-def test_sbx_pair_is_skipped_cleanly_without_the_extra(monkeypatch):
+def test_sbx_pair_is_skipped_cleanly_without_its_environment(monkeypatch, tmp_path):
     import importlib.util
 
     from bench import sbx_ref
     real = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name in ("sbx", "jax") else real(name, *a))
     assert not sbx_ref.available()
+    assert not sbx_ref.available(str(tmp_path / "no-python"))
     text = render([], [], Namespace(warmup=5000, steps=1000, repeats=2), None, ["Hopper-v5: sac against sbx-sac"])
-    assert "Skipped, SBX not installed" in text and "Hopper-v5: sac against sbx-sac" in text
+    assert "Skipped, no SBX environment" in text and "Hopper-v5: sac against sbx-sac" in text
 
 
-def test_sbx_ratio_row():
-    pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 130.0}, {"algo": "sbx-sac", "env": "Hopper-v5", "sps": 125.0})]
+def test_sbx_rows_ask_per_task():
+    pairs = [({"algo": "sac", "env": env, "sps": 130.0}, {"algo": "sbx-sac", "env": env, "sps": 125.0})
+             for env in ("Hopper-v5", "Humanoid-v5")]
     text = render(pairs, [], Namespace(warmup=5000, steps=1000, repeats=2))
-    assert "| Hopper-v5 | sac | 130.0 | sbx-sac | 125.0 | 1.04 | >= 1.0 | met |" in text
+    assert "| Hopper-v5 | sac | 130.0 | sbx-sac | 125.0 | 1.04 | >= 1.1 | **not met** |" in text
+    assert "| Humanoid-v5 | sac | 130.0 | sbx-sac | 125.0 | 1.04 | >= 1.0 | met |" in text
+
+
+def test_sbx_script_imports_nothing_of_the_project():
+    import ast
+    tree = ast.parse((ROOT / "bench" / "sbx_ref.py").read_text())
+    names = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    names |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module and n.level == 0}
+    assert {"sbx", "gymnasium", "stable_baselines3"} <= names
+    assert not names & {"mave", "baselines", "sweeps", "analysis", "bench"}
+    assert not any(isinstance(n, ast.ImportFrom) and n.level > 0 for n in ast.walk(tree))
+
+
+def test_sbx_run_alone_fails_in_one_line():
+    from bench import sbx_ref
+    with pytest.raises(RuntimeError) as err:
+        sbx_ref.run_alone(sys.executable, "NoSuchTask-v0", 10, 5, {})
+    message = str(err.value)
+    assert message.startswith(f"SBX run in {sys.executable} failed: ") and "\n" not in message
+
+
+def test_sbx_control_within_and_outside_the_noise():
+    from bench.report import noise_check, reference_lines
+    ratio, noise, agree = noise_check([120.0, 110.0], [112.0, 118.0])
+    assert agree and ratio == pytest.approx(1.0) and noise == pytest.approx(0.10)
+    ratio, noise, agree = noise_check([120.0, 124.0], [80.0, 84.0])
+    assert not agree and ratio == pytest.approx(82 / 122)
+    # a wide spread widens the noise: 100 and 140 alone (+-33%) take in a control at 0.8x
+    assert noise_check([100.0, 140.0], [96.0, 96.0])[2]
+    pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 120.0},
+              {"algo": "sbx-sac", "env": "Hopper-v5", "sps": 122.0, "versions": {"sbx-rl": "0.28.0", "jax": "0.10.2"}})]
+    lines = "\n".join(reference_lines(pairs, [{"env": "Hopper-v5", "alone": [120.0, 124.0], "control": [80.0, 84.0]}]))
+    assert "sbx-sac: sbx-rl 0.28.0, jax 0.10.2" in lines
+    assert "80.0, 84.0 steps/s against 120.0, 124.0 alone: 0.67x, **outside the run-to-run noise (+-10%)**" in lines
 
 
 def test_sac_eager_row_times_the_paper_profiles_sac_against_itself_uncompiled():
@@ -162,3 +198,18 @@ def test_plan_cells_measure_only_what_the_pairs_lack_and_feed_make_plan(tmp_path
     assert plan_rates.START in md and "| Ant-v5 | brac | 30.0 |" in md
     with pytest.raises(SystemExit, match="no plan cell for nope"):
         plan_rates.main(["--algos", "nope", "--record", str(record)])
+
+
+def test_step_profile_accounts_for_the_whole_step():
+    from bench.step_profile import PARTS, profile, render
+    result = profile("sac", "Hopper-v5", warmup=200, steps=100, sets={"compile": "off", "hidden": 32})
+    ms = result["ms"]
+    assert set(ms) == {key for key, _ in PARTS}
+    for key in ("behaviour", "env", "insert", "sample", "update"):
+        assert 0 < ms[key] < result["step_ms"], key
+    assert ms["iteration"] == 0 and result["guards_ms"] is None  # eager: no compiled iteration
+    assert ms["update"] > ms["env"]  # the update is most of an eager step, even at 32 units
+    assert sum(ms.values()) == pytest.approx(result["step_ms"])
+    assert abs(ms["loop"]) < 0.5 * result["step_ms"]
+    text = render(result)
+    assert all(what in text for _, what in PARTS) and "guards, inside" not in text

@@ -47,10 +47,14 @@ class BatchedMLP(nn.Module):
         self.layers = nn.ModuleList([BatchedLinear(members, i, o) for i, o in zip(sizes, sizes[1:])])
 
     def forward(self, x: torch.Tensor, frozen: bool = False, member: int | None = None) -> torch.Tensor:
+        return self.after_first(self.layers[0](x, frozen, member), frozen, member)
+
+    def after_first(self, h: torch.Tensor, frozen: bool = False, member: int | None = None) -> torch.Tensor:
+        """The MLP from its first layer's output h on."""
         act = self.ACTIVATIONS[self.activation]  # ReLU in place: baddbmm's backward needs its inputs only
-        for layer in self.layers[:-1]:
-            x = act(layer(x, frozen, member))
-        return self.layers[-1](x, frozen, member)
+        for layer in self.layers[1:]:
+            h = layer(act(h), frozen, member)
+        return h
 
 
 def numpy_member(mlp: BatchedMLP, member: int, live: bool = False):
@@ -75,15 +79,45 @@ def numpy_member(mlp: BatchedMLP, member: int, live: bool = False):
     return forward
 
 
+class FirstLayerAtAction(torch.autograd.Function):
+    """A frozen first layer at the input (s, a), BatchedLinear's computation, whose backward gives
+    the gradient at a alone: the actor's losses differentiate Q(s, a) in a only, and the full input
+    gradient would compute the state's columns too (348 of 365 on Humanoid-v5) to throw them away."""
+
+    @staticmethod
+    def forward(s, a, weight, bias):
+        x = torch.cat([s, a], dim=-1)
+        return torch.baddbmm(bias, x.expand(weight.shape[0], *x.shape), weight)
+
+    @staticmethod
+    def setup_context(ctx, inputs, output):
+        s, _, weight, _ = inputs
+        ctx.save_for_backward(weight)
+        ctx.obs_dim = s.shape[-1]
+
+    @staticmethod
+    def backward(ctx, grad):
+        (weight,) = ctx.saved_tensors
+        # the action's columns of grad @ weight^T, summed over the members the input was shared by
+        return None, torch.bmm(grad, weight[:, ctx.obs_dim:].transpose(1, 2)).sum(0), None, None
+
+
 class TwinCritic(nn.Module):
-    """Q_w1, Q_w2 (Section 4.3) as one module: (s, a) -> (2, B)."""
+    """Q_w1, Q_w2 (Section 4.3) as one module: (s, a) -> (2, B).
+
+    `frozen`: the critic as a fixed function for the actor's losses, its weights detached and its
+    gradient taken at the action only (the state is data there)."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: int, members: int = 2):
         super().__init__()
         self.net = BatchedMLP(members, obs_dim + act_dim, 1, hidden)
 
     def forward(self, s: torch.Tensor, a: torch.Tensor, frozen: bool = False) -> torch.Tensor:
-        return self.net(torch.cat([s, a], dim=-1), frozen).squeeze(-1)
+        if not frozen:
+            return self.net(torch.cat([s, a], dim=-1)).squeeze(-1)
+        first = self.net.layers[0]
+        h = FirstLayerAtAction.apply(s, a, first.weight.detach(), first.bias.detach())
+        return self.net.after_first(h, frozen=True).squeeze(-1)
 
 
 class TanhModeActor(nn.Module):

@@ -28,6 +28,23 @@ def test_frozen_forward_gives_no_weight_gradients():
     assert all(p.grad is None for p in mlp.parameters())
 
 
+@pytest.mark.parametrize("obs,act", [(11, 3), (348, 17)])  # Hopper-v5's and Humanoid-v5's sizes
+def test_frozen_critic_gives_the_full_input_gradient_at_the_action(obs, act):
+    torch.manual_seed(0)
+    critic = TwinCritic(obs, act, 64)
+    s, a = torch.randn(32, obs), torch.randn(32, act, requires_grad=True)
+    q = critic(s, a, frozen=True)
+    x = torch.cat([s, a.detach()], -1).requires_grad_(True)
+    q_full = critic.net(x, frozen=True).squeeze(-1)  # the whole input's gradient, then a's columns
+    assert torch.equal(q, q_full) and torch.equal(q, critic(s, a.detach()))
+    (grad_a,) = torch.autograd.grad(q.min(0).values.sum(), a)
+    (grad_x,) = torch.autograd.grad(q_full.min(0).values.sum(), x)
+    assert grad_a.abs().max() > 1e-3 and torch.equal(grad_a, grad_x[:, obs:])
+    q = critic(s, a, frozen=True)
+    q.sum().backward()
+    assert all(p.grad is None for p in critic.parameters())
+
+
 def test_twin_critic_members_differ():
     torch.manual_seed(0)
     q = TwinCritic(3, 2, 16)(torch.randn(4, 3), torch.randn(4, 2))

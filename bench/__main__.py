@@ -8,6 +8,7 @@ depends on the partner. A ratio is taken between the two runs of one pair, measu
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
 import statistics
@@ -23,7 +24,7 @@ from mave.errors import EnvError
 from . import sbx_ref
 from .evaluation import measure_eval
 from .loading import measure_loading
-from .report import PAIRS, render, what_runs, write
+from .report import PAIRS, merged, render, what_runs, write
 from .throughput import measure
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -94,7 +95,7 @@ def main(argv: list[str] | None = None) -> None:
                         name, sets = what_runs(algo)
                         runs[algo].append(pool.submit(measure, name, env, args.warmup, args.steps, sets).result()["sps"])
                 pairs.append(tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a],
-                                    "versions": found.get(a, reference_versions(a)),
+                                    "date": str(datetime.date.today()), "versions": found.get(a, reference_versions(a)),
                                     **({"cores": cores} if a == "sbx-sac" else {})} for a in (ours, reference)))
                 if runs["control"]:
                     controls.append({"env": env, "alone": runs[reference], "control": runs["control"],
@@ -111,14 +112,16 @@ def main(argv: list[str] | None = None) -> None:
     # the loader's large allocations (docs/BENCHMARKS.md)
     with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
         loading = pool.submit(measure_loading).result()
-    text = render(pairs, evals, args, loading, skipped, controls)
-    print(text)
     out = Path(args.out)
+    # the raw numbers beside the page: this run's rows replace the same rows of the record, and
+    # every other row (a run of some rows or tasks) and bench-plan's cells stay
+    record_path = out.with_suffix(".json")
+    record = merged(json.loads(record_path.read_text()) if record_path.exists() else {},
+                    pairs, evals, loading, controls)
+    text = render(record["pairs"], record["evaluations"], args, record["loading"], skipped, record["sbx_controls"])
+    print(text)
     write(out, text)
-    # the raw numbers beside the page, for anyone who wants to compare runs
-    out.with_suffix(".json").write_text(json.dumps({"pairs": pairs, "evaluations": evals, "loading": loading,
-                                                    "sbx_controls": controls},
-                                                   indent=1) + "\n")
+    record_path.write_text(json.dumps(record, indent=1) + "\n")
 
 
 def sbx_settings() -> dict:

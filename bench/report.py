@@ -61,14 +61,16 @@ def runs(m: dict) -> str:
 
 def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dict | None = None,
            skipped: list[str] | None = None, controls: list[dict] | None = None) -> str:
-    lines = [START, "", f"Measured {datetime.date.today()} by `make bench` on: {machine()}.", "",
+    lines = [START, "", f"Last run {datetime.date.today()} by `make bench` on: {machine()}. A run of some rows "
+             "or tasks keeps the others from earlier runs: each row says when it was measured.", "",
              f"Training throughput: {args.warmup} warm-up steps, then twice {args.steps} steps, timed over "
              "the second (the first pays for compiling), one run at a time, each in a fresh process pinned to one "
              "core (one torch thread; SBX's XLA single-threaded); each "
              f"algorithm of a row ran {args.repeats} times, alternating with the other, and steps/s is their "
              "mean (the runs in brackets). Ours run the paper profile, whose update is compiled whole "
              "(`compile=default`); `sac-eager` is the same sac with `compile=off`.", "",
-             "| task | ours | steps/s | against | steps/s | ratio | asked | |", "|---|---|---:|---|---:|---:|---:|---|"]
+             "| task | ours | steps/s | against | steps/s | ratio | asked | | measured |",
+             "|---|---|---:|---|---:|---:|---:|---|---|"]
     sps = {}
     for ours, ref in pairs:
         _, _, need, put = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
@@ -76,7 +78,8 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
         ratio = ours["sps"] / ref["sps"]
         verdict = "" if need is None else ("met" if ratio >= need else "**not met**")
         lines.append(f"| {ours['env']} | {ours['algo']} | {runs(ours)} | {ref['algo']} | {runs(ref)} "
-                     f"| {ratio:.2f} | {put.format(need) if need is not None else ''} | {verdict} |")
+                     f"| {ratio:.2f} | {put.format(need) if need is not None else ''} | {verdict} "
+                     f"| {ours.get('date', 'before 2026-12-16')} |")
         sps.setdefault((ours["env"], ours["algo"]), ours["sps"])
         sps.setdefault((ref["env"], ref["algo"]), ref["sps"])
     if skipped:
@@ -104,6 +107,20 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
                   f"{loading['rows']:,} rows, one evaluation every 500 steps to 3M): {loading['seconds']:.1f} s "
                   f"(asked < 5 s: {verdict})."]
     return "\n".join(lines + ["", END])
+
+
+def merged(record: dict, pairs: list, evals: list[dict], loading: dict | None, controls: list[dict]) -> dict:
+    """The record with one bench run's numbers in place of the same rows measured before: pairs by
+    (ours, reference, task), evaluations and SBX checks by task; other rows and keys (bench-plan's
+    "plan") kept, so a run of some rows neither drops the rest nor the costs `make plan` reads."""
+    def key(pair) -> tuple:
+        return pair[0]["algo"], pair[1]["algo"], pair[0]["env"]
+    new, tasks, checked = {key(p) for p in pairs}, {e["env"] for e in evals}, {c["env"] for c in controls}
+    return {**record,
+            "pairs": [p for p in record.get("pairs", []) if key(p) not in new] + [list(p) for p in pairs],
+            "evaluations": [e for e in record.get("evaluations", []) if e["env"] not in tasks] + evals,
+            "loading": loading if loading is not None else record.get("loading"),
+            "sbx_controls": [c for c in record.get("sbx_controls", []) if c["env"] not in checked] + controls}
 
 
 def reference_lines(pairs: list[tuple[dict, dict]], controls: list[dict]) -> list[str]:

@@ -213,3 +213,23 @@ def test_step_profile_accounts_for_the_whole_step():
     assert abs(ms["loop"]) < 0.5 * result["step_ms"]
     text = render(result)
     assert all(what in text for _, what in PARTS) and "guards, inside" not in text
+
+
+def test_a_partial_run_replaces_its_rows_and_keeps_the_rest_of_the_record():
+    from bench.report import merged
+    def pair(ours, ref, env, sps):
+        return [{"algo": ours, "env": env, "sps": sps}, {"algo": ref, "env": env, "sps": 100.0}]
+    record = {"pairs": [pair("sac", "sb3-sac", "Hopper-v5", 120.0), pair("mave", "sac", "Hopper-v5", 60.0),
+                        pair("sac", "sb3-sac", "Humanoid-v5", 55.0)],
+              "evaluations": [{"env": "Hopper-v5", "ratio": 1.1}, {"env": "Ant-v5", "ratio": 1.0}],
+              "loading": {"seconds": 4.0}, "plan": [{"algo": "brac", "env": "Ant-v5", "sps": 30.0}]}
+    new = merged(record, [tuple(pair("sac", "sb3-sac", "Hopper-v5", 130.0))], [{"env": "Hopper-v5", "ratio": 1.2}],
+                 None, [{"env": "Hopper-v5", "alone": [1.0], "control": [1.0]}])
+    got = {(p[0]["algo"], p[1]["algo"], p[0]["env"]): p[0]["sps"] for p in new["pairs"]}
+    assert got == {("sac", "sb3-sac", "Hopper-v5"): 130.0, ("mave", "sac", "Hopper-v5"): 60.0,
+                   ("sac", "sb3-sac", "Humanoid-v5"): 55.0}
+    assert new["evaluations"] == [{"env": "Ant-v5", "ratio": 1.0}, {"env": "Hopper-v5", "ratio": 1.2}]
+    assert new["loading"] == {"seconds": 4.0} and new["plan"] == record["plan"]  # bench-plan's cells stay
+    assert len(new["sbx_controls"]) == 1
+    text = render(new["pairs"], [], Namespace(warmup=5000, steps=500, repeats=2), None)
+    assert "| Hopper-v5 | mave | 60.0 | sac | 100.0 | 0.60 | time <= 1.9x | met | before 2026-12-16 |" in text

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from mave.envs import check_env_id
 from mave.errors import EnvError
+from mave.runlog import atomic_write
 
 from . import sbx_ref
 from .evaluation import measure_eval
@@ -121,7 +122,7 @@ def main(argv: list[str] | None = None) -> None:
     text = render(record["pairs"], record["evaluations"], args, record["loading"], skipped, record["sbx_controls"])
     print(text)
     write(out, text)
-    record_path.write_text(json.dumps(record, indent=1) + "\n")
+    atomic_write(record_path, json.dumps(record, indent=1) + "\n")  # make plan reads it
 
 
 def sbx_settings() -> dict:

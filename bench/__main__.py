@@ -14,7 +14,6 @@ import os
 import statistics
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from importlib import metadata
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -81,28 +80,11 @@ def main(argv: list[str] | None = None) -> None:
                           flush=True)
                     continue
                 print(f"{env}: {ours} against {reference} ...", flush=True)
-                runs, found, cores = {ours: [], reference: [], "control": []}, {}, []
-                for r in range(args.repeats):  # alternate who goes first, so drift hits both alike
-                    for algo in (ours, reference) if r % 2 == 0 else (reference, ours):
-                        if algo == "sbx-sac":
-                            # SBX alone, then the control in the project's environment, back to back
-                            pythons = [args.sbx_python] + ([sys.executable] if sbx_control else [])
-                            for key, python in zip((algo, "control"), pythons):
-                                out = sbx_ref.run_alone(python, env, args.warmup, args.steps, sbx_settings(), CORE)
-                                runs[key].append(out["sps"])
-                                found.setdefault(key, out["versions"])
-                                cores += [out["cores"]] if key == algo else []
-                            continue
-                        name, sets = what_runs(algo)
-                        runs[algo].append(pool.submit(measure, name, env, args.warmup, args.steps, sets).result()["sps"])
-                pairs.append(tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a],
-                                    "date": str(datetime.date.today()), "versions": found.get(a, reference_versions(a)),
-                                    **({"cores": cores} if a == "sbx-sac" else {})} for a in (ours, reference)))
-                if runs["control"]:
-                    controls.append({"env": env, "alone": runs[reference], "control": runs["control"],
-                                     "versions": found["control"]})
-                print(f"  {runs[ours]} vs {runs[reference]} steps/s"
-                      + (f" (SBX in the project's environment: {runs['control']})" if runs["control"] else ""),
+                pair, control = measure_pair(pool, env, ours, reference, args, sbx_control)
+                pairs.append(pair)
+                controls += [control] if control else []
+                print(f"  {pair[0]['runs']} vs {pair[1]['runs']} steps/s"
+                      + (f" (SBX in the project's environment: {control['control']})" if control else ""),
                       flush=True)
         evals = []
         for env in eval_tasks:
@@ -125,6 +107,31 @@ def main(argv: list[str] | None = None) -> None:
     atomic_write(record_path, json.dumps(record, indent=1) + "\n")  # make plan reads it
 
 
+def measure_pair(pool, env: str, ours: str, reference: str, args, sbx_control: bool) -> tuple[tuple, dict | None]:
+    """One row: `args.repeats` runs of each side, alternating which goes first so drift hits both
+    alike; an SBX run is followed at once by the control (the same script in the project's
+    environment) when that can run. Returns the pair's two rows and the control, if any."""
+    runs, found, cores = {ours: [], reference: [], "control": []}, {}, []
+    for r in range(args.repeats):
+        for algo in (ours, reference) if r % 2 == 0 else (reference, ours):
+            if algo != "sbx-sac":
+                name, sets = what_runs(algo)
+                runs[algo].append(pool.submit(measure, name, env, args.warmup, args.steps, sets).result()["sps"])
+                continue
+            pythons = [args.sbx_python] + ([sys.executable] if sbx_control else [])
+            for key, python in zip((algo, "control"), pythons):
+                out = sbx_ref.run_alone(python, env, args.warmup, args.steps, sbx_settings(), CORE)
+                runs[key].append(out["sps"])
+                found.setdefault(key, out["versions"])
+                cores += [out["cores"]] if key == algo else []
+    pair = tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a],
+                  "date": str(datetime.date.today()), "versions": found.get(a, reference_versions(a)),
+                  **({"cores": cores} if a == "sbx-sac" else {})} for a in (ours, reference))
+    control = ({"env": env, "alone": runs[reference], "control": runs["control"], "versions": found["control"]}
+               if runs["control"] else None)
+    return pair, control
+
+
 def sbx_settings() -> dict:
     """Table 1's settings for SBX's SAC, as our sac runs them (mave.config's defaults)."""
     from mave.config import Config
@@ -135,8 +142,7 @@ def sbx_settings() -> dict:
 
 def reference_versions(algo: str) -> dict[str, str]:
     """The packages an SB3 row ran on (the project's environment); none for ours."""
-    names = ("stable_baselines3", "torch", "gymnasium", "mujoco") if algo.startswith("sb3-") else ()
-    return {name: metadata.version(name) for name in names}
+    return sbx_ref.versions(("stable_baselines3", "torch", "gymnasium", "mujoco") if algo.startswith("sb3-") else ())
 
 
 if __name__ == "__main__":

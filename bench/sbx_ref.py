@@ -37,10 +37,10 @@ def available(python: str | None = None) -> bool:
     return subprocess.run([python, "-c", probe], capture_output=True).returncode == 0
 
 
-def versions() -> dict[str, str]:
-    """The installed version of each package SBX's run depends on."""
+def versions(packages: tuple[str, ...] = PACKAGES) -> dict[str, str]:
+    """The installed version of each of `packages` (default: those SBX's run depends on)."""
     found = {}
-    for name in PACKAGES:
+    for name in packages:
         try:
             found[name] = metadata.version(name)
         except metadata.PackageNotFoundError:

@@ -27,10 +27,11 @@ PARTS = [("behaviour", "behaviour action: the NumPy actor on one state"),
 
 
 class Clock:
-    """Seconds per part, summed only while `armed`."""
+    """Seconds and calls per part, summed only while `armed`."""
 
     def __init__(self):
         self.spent = {key: 0.0 for key, _ in PARTS}
+        self.calls = {key: 0 for key, _ in PARTS}
         self.armed = False
 
     def timed(self, fn, key: str):
@@ -40,6 +41,7 @@ class Clock:
             out = fn(*args, **kwargs)
             if self.armed:
                 self.spent[key] += time.perf_counter() - start
+                self.calls[key] += 1
             return out
         return call
 
@@ -87,6 +89,12 @@ def profile(algo: str, env: str, warmup: int, steps: int, guard_calls: int = 200
         trainer.learn = clock.timed(trainer.learn, "learn")
         trainer.run()
         guards = guard_ms(agent, trainer, guard_calls) if agent.compiled else None
+    # the wrappers replace attributes: a part the loop stopped calling through one would time nothing
+    unseen = [key for key, _ in PARTS if key != "loop" and not clock.calls[key]
+              and (key != "iteration" or agent.compiled)]
+    if unseen:
+        raise RuntimeError(f"step profile: {', '.join(unseen)} never ran in the timed block; "
+                           "the Trainer no longer calls it through the attribute this profile wraps")
     ms = {key: spent / steps * 1e3 for key, spent in clock.spent.items()}
     step_ms = (block["end"] - block["start"]) / steps * 1e3
     # outer timers hold the inner ones: leave each part its own time

@@ -122,6 +122,38 @@ def test_sbx_run_alone_fails_in_one_line():
     assert message.startswith(f"SBX run in {sys.executable} failed: ") and "\n" not in message
 
 
+def test_pair_alternates_order_and_runs_the_sbx_control_right_after_sbx(monkeypatch):
+    import bench.__main__ as cli
+    order = []
+
+    class Done:
+        def __init__(self, value):
+            self.value = value
+
+        def result(self):
+            return self.value
+
+    class Pool:  # runs at once, in this process, recording who ran
+        def submit(self, fn, name, env, warmup, steps, sets):
+            order.append(name)
+            return Done({"sps": 100.0 + len(order)})
+
+    def alone(python, env, warmup, steps, settings, core):
+        order.append("sbx" if python == "sbx-python" else "control")
+        return {"sps": 50.0 + len(order), "cores": 1.0, "versions": {"sbx-rl": "x"}}
+
+    monkeypatch.setattr(cli.sbx_ref, "run_alone", alone)
+    args = Namespace(repeats=3, warmup=10, steps=5, sbx_python="sbx-python")
+    (ours, ref), control = cli.measure_pair(Pool(), "Hopper-v5", "sac", "sbx-sac", args, sbx_control=True)
+    assert order == ["sac", "sbx", "control", "sbx", "control", "sac", "sac", "sbx", "control"]
+    assert ours["runs"] == [101.0, 106.0, 107.0] and ref["runs"] == [52.0, 54.0, 58.0]
+    assert control["alone"] == ref["runs"] and control["control"] == [53.0, 55.0, 59.0]
+    assert ref["cores"] == [1.0, 1.0, 1.0] and "cores" not in ours and ref["versions"] == {"sbx-rl": "x"}
+    order.clear()
+    _, control = cli.measure_pair(Pool(), "Hopper-v5", "sac", "sbx-sac", args, sbx_control=False)
+    assert control is None and "control" not in order
+
+
 def test_sbx_control_within_and_outside_the_noise():
     from bench.report import noise_check, reference_lines
     ratio, noise, agree = noise_check([120.0, 110.0], [112.0, 118.0])
@@ -213,6 +245,16 @@ def test_step_profile_accounts_for_the_whole_step():
     assert abs(ms["loop"]) < 0.5 * result["step_ms"]
     text = render(result)
     assert all(what in text for _, what in PARTS) and "guards, inside" not in text
+
+
+def test_step_profile_fails_when_a_part_is_no_longer_called_through_its_attribute(monkeypatch):
+    from bench.step_profile import profile
+    from mave.agent import ActorCritic
+    from mave.buffer import ReplayBuffer
+    # a sampler that goes round the instance's attribute, as a refactored loop might
+    monkeypatch.setattr(ActorCritic, "sample_batch", lambda self, buffer, n, gen: ReplayBuffer.sample(buffer, n, gen))
+    with pytest.raises(RuntimeError, match="sample never ran in the timed block"):
+        profile("sac", "Pendulum-v1", warmup=100, steps=50, sets={"compile": "off", "hidden": 16, "batch_size": 16})
 
 
 def test_a_partial_run_replaces_its_rows_and_keeps_the_rest_of_the_record():

@@ -81,7 +81,9 @@ def table(runs: list[RunState], rates: dict | None = None, configs: dict | None 
     groups: dict[tuple[str, str], list[RunState]] = {}
     for r in runs:
         groups.setdefault((r.algo, r.env), []).append(r)
-    lines = [f"{'algorithm':<18} {'task':<16} {'complete':>8} {'partial':>8} {'failed':>7} {'missing':>8}  details"]
+    wa = max([18, *(len(a) + 1 for a, _ in groups)])  # columns as wide as the longest name
+    we = max([16, *(len(e) + 1 for _, e in groups)])
+    lines = [f"{'algorithm':<{wa}} {'task':<{we}} {'complete':>8} {'partial':>8} {'failed':>7} {'missing':>8}  details"]
     spent = left = 0.0
     unknown = 0
     for (algo, env), group in sorted(groups.items()):
@@ -89,7 +91,7 @@ def table(runs: list[RunState], rates: dict | None = None, configs: dict | None 
         details = [f"seed {r.seed} at {r.step if r.step is not None else '?'}/{r.total or '?'}"
                    for r in group if r.state == "partial"]
         details += [f"seed {r.seed} failed: {r.error}" for r in group if r.state == "failed"]
-        lines.append(f"{algo:<18} {env:<16} {count['complete']:>8} {count['partial']:>8} {count['failed']:>7} "
+        lines.append(f"{algo:<{wa}} {env:<{we}} {count['complete']:>8} {count['partial']:>8} {count['failed']:>7} "
                      f"{count['missing']:>8}  {'; '.join(details)}")
         for r in group:
             spent += r.wall_s

@@ -65,6 +65,15 @@ def test_status_prints_each_state(tmp_path):
     assert "4 runs, 3.00 core-hours spent, 0.56 core-hours left" in total and "not counting 1" in total
 
 
+def test_status_columns_line_up_past_a_long_algorithm_name():
+    from sweeps.status import RunState
+    runs = [RunState("sac", "Hopper-v5", 0, "missing", None, 600),
+            RunState("mave-lin-abar-noise-long", "Hopper-v5", 0, "missing", None, 600)]
+    head, *rows = table(runs).splitlines()[:3]
+    assert [row.index("Hopper-v5") for row in rows] == [head.index("task")] * 2
+    assert [len(row.rstrip()) for row in rows] == [head.index("missing") + len("missing")] * 2
+
+
 def test_status_cli_lists_runs_and_refuses_an_empty_profile(tmp_path):
     runlog.mark_done(folder(tmp_path, seed=0), {"steps": 600})
     ok = subprocess.run([sys.executable, "-m", "sweeps.cli", "status", "--profile", "smoke",

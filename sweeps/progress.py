@@ -46,11 +46,6 @@ class Progress:
         return Snapshot(steps, sum(self.totals.values()), done, running, len(self.failed))
 
 
-def eta_seconds(steps_left: int, rate: float) -> float | None:
-    """Seconds to go at `rate` steps/s, or None while no rate is known."""
-    return steps_left / rate if rate > 0 else None
-
-
 class StepBar:
     """A tqdm bar over environment steps, refreshed from the heartbeats by a thread every `every` s."""
 

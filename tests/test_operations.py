@@ -11,7 +11,7 @@ import pytest
 
 from mave import runlog
 from sweeps import cost
-from sweeps.progress import Progress, StepBar, eta_seconds
+from sweeps.progress import Progress, StepBar
 from sweeps.runner import plan
 from sweeps.status import scan, table, with_missing
 
@@ -33,8 +33,6 @@ def test_progress_follows_the_heartbeats_of_fake_runs(tmp_path):
     runlog.mark_done(b, {"steps": 1000})
     snap = progress.snapshot()
     assert (snap.steps, snap.done, snap.running) == (1400, 1, 1)
-    assert eta_seconds(snap.total - snap.steps, 100.0) == pytest.approx(26.0)
-    assert eta_seconds(10, 0.0) is None
     bar = StepBar(progress)
     bar.refresh()
     assert bar.bar.n == 1400 and bar.bar.total == 4000 and "1 done, 1 running" in bar.bar.postfix

@@ -1,4 +1,3 @@
-import math
 
 import numpy as np
 import pytest
@@ -51,14 +50,23 @@ def test_twin_critic_members_differ():
     assert q.shape == (2, 4) and not torch.allclose(q[0], q[1])
 
 
-def test_gaussian_policy_logprob_is_the_normals():
+@pytest.mark.parametrize("squashed", [False, True])
+def test_policy_logprob_is_its_distributions(squashed):
+    """Unclipped Normal: the Normal's log-prob, tanh mean, softplus std; squashed: with the tanh
+    correction, actions and mode inside (-1, 1)."""
     torch.manual_seed(0)
-    pi = GaussianPolicy(3, 2, 16, clip=False)
+    pi = GaussianPolicy(3, 2, 16, squashed=squashed, clip=False)
     s = torch.randn(6, 3)
     a, logp = pi.sample(s)
     mean, std = pi.distribution(s)
-    assert torch.allclose(logp, torch.distributions.Normal(mean, std).log_prob(a).sum(-1), atol=1e-5)
-    assert (mean.abs() <= 1).all() and (std > 0).all()  # tanh mean, softplus std
+    normal = torch.distributions.Normal(mean, std)
+    if squashed:
+        dist = torch.distributions.TransformedDistribution(normal, [torch.distributions.TanhTransform()])
+        assert torch.allclose(logp, dist.log_prob(a.clamp(-1 + 1e-6, 1 - 1e-6)).sum(-1), atol=1e-3)
+        assert (a.abs() < 1).all() and (pi.mode(s).abs() <= 1).all()
+    else:
+        assert torch.allclose(logp, normal.log_prob(a).sum(-1), atol=1e-5)
+        assert (mean.abs() <= 1).all() and (std > 0).all()
 
 
 def test_clipped_gaussian_policy_keeps_actions_in_bounds():
@@ -70,17 +78,6 @@ def test_clipped_gaussian_policy_keeps_actions_in_bounds():
     assert a.abs().max() <= 1.0 and torch.isfinite(logp).all()
 
 
-def test_squashed_policy_logprob_has_tanh_correction():
-    torch.manual_seed(0)
-    pi = GaussianPolicy(3, 2, 16, squashed=True)
-    s = torch.randn(6, 3)
-    a, logp = pi.sample(s)
-    mean, std = pi.distribution(s)
-    dist = torch.distributions.TransformedDistribution(
-        torch.distributions.Normal(mean, std), [torch.distributions.TanhTransform()])
-    assert torch.allclose(logp, dist.log_prob(a.clamp(-1 + 1e-6, 1 - 1e-6)).sum(-1), atol=1e-3)
-    assert (a.abs() < 1).all()
-    assert math.isclose(pi.mode(s).abs().max().item() <= 1.0, True)
 
 
 def std_net_grads(pi, s):

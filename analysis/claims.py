@@ -278,14 +278,27 @@ def claims_table(df: pd.DataFrame, bench: dict | None) -> pd.DataFrame:
     return table.sort_values("_order", kind="stable").drop(columns="_order").reset_index(drop=True)
 
 
+def arm_summary(complete: pd.DataFrame) -> pd.DataFrame:
+    """Per task and arm: complete runs, their mean final return, and their mean k at the last
+    evaluation (blank for an arm without k): `mave`'s literal k is near 0 at this budget."""
+    runs = per_run(complete)
+    k_end = complete.sort_values("step").groupby(["algo", "env", "seed"])["k"].last().rename("k_end")
+    runs = runs.join(k_end, on=["algo", "env", "seed"])
+    out = runs.groupby(["env", "algo"]).agg(**{"complete runs": ("seed", "nunique"),
+                                               "mean final return": ("final_return", "mean"),
+                                               "k at the end": ("k_end", "mean")}).reset_index()
+    out["mean final return"] = out["mean final return"].map(lambda v: f"{v:,.0f}")
+    out["k at the end"] = out["k at the end"].map(lambda v: "" if np.isnan(v) else f"{v:.2g}")
+    return out
+
+
 def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, pd.DataFrame]:
     df = load_runs(results, PROFILE, strict=True)
     bench = json.loads(Path(bench_path).read_text()) if bench_path and Path(bench_path).exists() else None
     table = claims_table(df, bench)
     states = (df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
               if not df.empty else {})
-    counts = (complete_runs(df).groupby(["env", "algo"])["seed"].nunique().rename("complete runs").reset_index()
-              if not df.empty else pd.DataFrame())
+    counts = arm_summary(complete_runs(df)) if not df.empty else pd.DataFrame()
     kinds = table["verdict"].str.split(" \\(").str[0].str.replace("undecided: ", "", regex=False) if not table.empty else []
     verdicts = pd.Series(kinds).value_counts().to_dict() if len(kinds) else {}
     text = [BEGIN, "", f"Made by `{command}` from {results} (profile `{PROFILE}`) and {bench_path}. "
@@ -296,7 +309,8 @@ def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, 
             "complete runs in an arm leave a row undecided. With 3-5 runs an interval is coarse.", "",
             "Verdicts: " + (", ".join(f"{n} {v}" for v, n in sorted(verdicts.items())) or "none") + ".", "",
             markdown(table) if not table.empty else "(no claim could be computed: no runs)", "",
-            "Complete runs per task and arm:", "", markdown(counts) if not counts.empty else "(none)", "", END]
+            "Complete runs per task and arm, with their mean final return and the k their target ended "
+            "at (a single run's number is a curve, not evidence):", "", markdown(counts) if not counts.empty else "(none)", "", END]
     return "\n".join(text), table
 
 

@@ -279,16 +279,21 @@ def claims_table(df: pd.DataFrame, bench: dict | None) -> pd.DataFrame:
 
 
 def arm_summary(complete: pd.DataFrame) -> pd.DataFrame:
-    """Per task and arm: complete runs, their mean final return, and their mean k at the last
-    evaluation (blank for an arm without k): `mave`'s literal k is near 0 at this budget."""
-    runs = per_run(complete)
-    k_end = complete.sort_values("step").groupby(["algo", "env", "seed"])["k"].last().rename("k_end")
-    runs = runs.join(k_end, on=["algo", "env", "seed"])
+    """Per task and arm: complete runs, their mean final return, their mean k at the last
+    evaluation (`mave`'s literal k is near 0 at this budget), and the mean over runs of the
+    largest policy std a run logged (a std that runs away leaves nearly every action clipped);
+    blank for an arm without k or std."""
+    keys = ["algo", "env", "seed"]
+    ordered = complete.sort_values("step").groupby(keys)
+    runs = per_run(complete).join(ordered["k"].last().rename("k_end"), on=keys)
+    runs = runs.join(ordered["policy_std"].max().rename("std_max"), on=keys)
     out = runs.groupby(["env", "algo"]).agg(**{"complete runs": ("seed", "nunique"),
                                                "mean final return": ("final_return", "mean"),
-                                               "k at the end": ("k_end", "mean")}).reset_index()
+                                               "k at the end": ("k_end", "mean"),
+                                               "largest policy std": ("std_max", "mean")}).reset_index()
     out["mean final return"] = out["mean final return"].map(lambda v: f"{v:,.0f}")
-    out["k at the end"] = out["k at the end"].map(lambda v: "" if np.isnan(v) else f"{v:.2g}")
+    for col, spec in (("k at the end", ".2g"), ("largest policy std", ".3g")):
+        out[col] = out[col].map(lambda v, spec=spec: "" if np.isnan(v) else format(v, spec))
     return out
 
 
@@ -309,8 +314,8 @@ def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, 
             "complete runs in an arm leave a row undecided. With 3-5 runs an interval is coarse.", "",
             "Verdicts: " + (", ".join(f"{n} {v}" for v, n in sorted(verdicts.items())) or "none") + ".", "",
             markdown(table) if not table.empty else "(no claim could be computed: no runs)", "",
-            "Complete runs per task and arm, with their mean final return and the k their target ended "
-            "at (a single run's number is a curve, not evidence):", "", markdown(counts) if not counts.empty else "(none)", "", END]
+            "Complete runs per task and arm, with their mean final return, the k their target ended at "
+            "and the largest policy std they logged (a single run's number is a curve, not evidence):", "", markdown(counts) if not counts.empty else "(none)", "", END]
     return "\n".join(text), table
 
 

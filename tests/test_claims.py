@@ -12,7 +12,7 @@ def record(tmp_path):
     for seed in range(3):
         write_run(tmp_path, "mave-lin", "Hopper-v5", seed, STEPS, [1000.0 + 10 * seed] * 10, profile="evidence",
                   q_bias=[-5.0 - seed] * 10, model_state_mse=[0.002] * 10, model_reward_mse=[0.01] * 10,
-                  k=[min(1.0, s / 5000) for s in STEPS])
+                  k=[min(1.0, s / 5000) for s in STEPS], policy_std=[0.5, 3.0 + seed] + [0.2] * 8)
         write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [500.0 + 20 * seed] * 10, profile="evidence",
                   q_bias=[8.0 + seed] * 10)
         write_run(tmp_path, "td3", "Hopper-v5", seed, STEPS, [2000.0 + 5 * seed] * 10, profile="evidence")
@@ -58,8 +58,9 @@ def test_claims_table_verdicts(tmp_path):
     assert text.startswith("# head\n\nreading by hand") and text.rstrip().endswith("tail") and "\nold\n" not in text
     assert "14 complete, 3 running" in text  # mbpo's runs counted as unfinished, not used
     assert "too few runs" in text.split("Verdicts: ")[1].split("\n")[0]
-    # the per-arm summary: mean final return (1010 for mave-lin's three runs), k at the end, blank without k
-    assert "| Hopper-v5 | mave-lin | 3 | 1,010 | 1 |" in text and "| Hopper-v5 | sac | 3 | 520 |  |" in text
+    # the per-arm summary: mean final return (1010 for mave-lin's three runs), k at the end, the mean
+    # of each run's largest std (3, 4, 5), blank without k or std
+    assert "| Hopper-v5 | mave-lin | 3 | 1,010 | 1 | 4 |" in text and "| Hopper-v5 | sac | 3 | 520 |  |  |" in text
     assert "| Hopper-v5 | mbpo |" not in text  # unfinished: not summarised
 
 

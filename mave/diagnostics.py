@@ -1,8 +1,11 @@
-"""Measurements of a trained MAVE run read off its last checkpoint (agent and replay buffer).
+"""Measurements of a trained run read off its last checkpoint (agent and replay buffer).
 
 `model_terminal_calls`: on the buffer's terminal transitions, how often the task's termination
 rule calls the model's s'_p alive (DESIGN 6.6). Where it does, the model half of Eq. (12)-(14)
 bootstraps through a fall and the fall's penalty vanishes from the target where it matters.
+
+`std_forces`: which term of Eq. (16) pushes the clipped Normal's std up or down at the buffer's
+states: the critic's (E[min Q] under a wider policy) or the entropy's (alpha E[-log pi]).
 """
 from __future__ import annotations
 
@@ -11,13 +14,15 @@ from pathlib import Path
 import torch
 
 from . import runlog
-from .agent import MAVE
+from .agent import MAVE, ActorCritic
 from .buffer import ReplayBuffer
 from .config import Config
 from .envs import dims, make_env
 from .loop import read_checkpoint
+from .nets import clipped_normal_expected_log_prob
 from .terminals import alive_rule
 
+STD_COLUMNS = ["states", "std_mean", "clipped_share", "q_push", "q_push_up_share", "entropy_push", "step"]
 COLUMNS = ["terminal_transitions", "alive_at_buffer_action", "alive_at_a_bar",
            "live_transitions", "terminal_at_buffer_action", "terminal_at_a_bar", "step"]
 
@@ -49,28 +54,78 @@ def model_terminal_calls(agent: MAVE, buffer: ReplayBuffer) -> dict:
             "terminal_at_a_bar": float((~at_bar[~done]).float().mean()) if live else None}
 
 
-def measure_run(run_dir: Path) -> dict:
-    """`model_terminal_calls` at a MAVE run's newest checkpoint, written to its model_terminals.csv."""
+def std_forces(actor, critic, s: torch.Tensor, alpha: float, samples: int = 64) -> dict:
+    """The two forces on the clipped Normal's std in Eq. (16), at states `s`: with every std of a
+    state scaled by e^c, the derivatives at c = 0 of
+    - q_push: E[min_i Q_i(s, clip(mean + e^c std * z, -1, 1))] over `samples` draws of z
+      (pathwise: the clip is continuous, so this is the derivative of the expectation);
+    - entropy_push: alpha E[-log pi(a|s)], in closed form (the term the actor differentiates);
+    each a mean over states; positive widens the policy (the actor ascends both). Also the share
+    of states where the critic's term widens it, the mean std, and the share of draws clipped.
+    `critic(s, a)` returns (members, batch)."""
+    if not getattr(actor, "clipped_log_prob", False):
+        raise ValueError("std_forces needs the paper's clipped-Normal policy (policy=gaussian, clip, clip_logprob)")
+    with torch.no_grad():
+        mean, std = actor.distribution(s)
+    n, act_dim = mean.shape
+    c = torch.zeros(n, 1, requires_grad=True)  # one scale per state: the states' terms are independent
+    wide = std * c.exp()
+    z = torch.randn(samples, n, act_dim)
+    u = mean + wide * z
+    q = critic(s.expand(samples, n, -1).reshape(samples * n, -1),
+               u.clamp(-1.0, 1.0).reshape(samples * n, act_dim)).min(0).values
+    (q_push,) = torch.autograd.grad(q.view(samples, n).mean(0).sum(), c)
+    (entropy_push,) = torch.autograd.grad(-alpha * clipped_normal_expected_log_prob(mean, std * c.exp()).sum(), c)
+    q_push, entropy_push = q_push.squeeze(1), entropy_push.squeeze(1)
+    return {"states": n, "std_mean": float(std.mean()), "clipped_share": float((u.abs() > 1).float().mean()),
+            "q_push": float(q_push.mean()), "q_push_up_share": float((q_push > 0).float().mean()),
+            "entropy_push": float(entropy_push.mean())}
+
+
+def load_run(run_dir: Path, agent_cls=MAVE):
+    """(config, agent, buffer, step) from a run's config.json and newest checkpoint."""
     run_dir = Path(run_dir)
     settings = runlog.read_config(run_dir)
     if settings is None:
         raise ValueError(f"{run_dir} has no config.json")
     cfg = Config(**settings)
-    if cfg.agent != "mave":
-        raise ValueError(f"{run_dir} is a {cfg.agent} run; the measurement needs MAVE's model")
     path = run_dir / "checkpoint" / "state.pt"
     if not path.exists():
-        raise ValueError(f"{run_dir} has no checkpoint to read the model and buffer from")
+        raise ValueError(f"{run_dir} has no checkpoint to read the agent and buffer from")
     state = read_checkpoint(path)
     env = make_env(cfg.env, **cfg.env_kwargs)
     obs_dim, act_dim = dims(env)
     env.close()
-    torch.manual_seed(cfg.seed)  # a_bar's draw
-    agent = MAVE(cfg, obs_dim, act_dim)
+    agent = agent_cls(cfg, obs_dim, act_dim)
     agent.load_state_dict(state["agent"])
     buffer = ReplayBuffer(obs_dim, act_dim, min(cfg.buffer_size, cfg.total_steps))
     buffer.load_state_dict(state["buffer"])
-    row = {**model_terminal_calls(agent, buffer), "step": state["t"]}
-    out = ",".join(COLUMNS) + "\n" + ",".join(runlog.format_cell(row[c]) for c in COLUMNS) + "\n"
-    runlog.atomic_write(run_dir / "model_terminals.csv", out)
+    return cfg, agent, buffer, state["t"]
+
+
+def write_row(path: Path, columns: list[str], row: dict) -> None:
+    runlog.atomic_write(path, ",".join(columns) + "\n" + ",".join(runlog.format_cell(row[c]) for c in columns) + "\n")
+
+
+def measure_run(run_dir: Path) -> dict:
+    """`model_terminal_calls` at a MAVE run's newest checkpoint, written to its model_terminals.csv."""
+    settings = runlog.read_config(Path(run_dir)) or {}
+    if settings.get("agent", "mave") != "mave":
+        raise ValueError(f"{run_dir} is a {settings['agent']} run; the measurement needs MAVE's model")
+    cfg, agent, buffer, step = load_run(run_dir)
+    torch.manual_seed(cfg.seed)  # a_bar's draw
+    row = {**model_terminal_calls(agent, buffer), "step": step}
+    write_row(Path(run_dir) / "model_terminals.csv", COLUMNS, row)
+    return row
+
+
+def measure_std_forces(run_dir: Path, agent_cls: type[ActorCritic], states: int = 2000, samples: int = 64) -> dict:
+    """`std_forces` at `states` of the buffer's rows (drawn with the run's seed) at the run's newest
+    checkpoint, written to its std_forces.csv."""
+    cfg, agent, buffer, step = load_run(run_dir, agent_cls)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    rows = torch.randperm(buffer.size, generator=gen)[:states]
+    torch.manual_seed(cfg.seed)  # the draws of z
+    row = {**std_forces(agent.actor, agent.critic, buffer.s[rows], agent.entropy_weight(), samples), "step": step}
+    write_row(Path(run_dir) / "std_forces.csv", STD_COLUMNS, row)
     return row

@@ -173,6 +173,30 @@ def terminals(runs: list[str]) -> None:
         sys.exit(2)
 
 
+def std_forces(runs: list[str]) -> None:
+    """`mave.diagnostics.measure_std_forces` for each run folder; one line each."""
+    from baselines.registry import AGENTS
+    from mave import runlog
+    from mave.diagnostics import measure_std_forces
+    failed = False
+    for run in runs:
+        try:
+            agent = (runlog.read_config(Path(run)) or {}).get("agent")
+            if agent not in AGENTS:
+                raise ValueError(f"{run}: no run of ours with a config.json (agent {agent!r})")
+            row = measure_std_forces(Path(run), AGENTS[agent])
+        except (ValueError, OSError) as err:
+            print(f"error: {err}", file=sys.stderr)
+            failed = True
+            continue
+        print(f"{run} at step {row['step']}: mean std {row['std_mean']:.2f}, {100 * row['clipped_share']:.0f}% of "
+              f"draws clipped; d/dlog(std) of E[min Q] {row['q_push']:+.3g} (widens at "
+              f"{100 * row['q_push_up_share']:.0f}% of {row['states']} states), of alpha E[-log pi] "
+              f"{row['entropy_push']:+.3g}")
+    if failed:
+        sys.exit(2)
+
+
 def main(argv: list[str] | None = None) -> None:
     from mave.errors import ConfigError, DivergedError, EnvError, RunFolderError
 
@@ -209,6 +233,9 @@ def main(argv: list[str] | None = None) -> None:
     p_term = sub.add_parser("terminals", help="how often the rule calls the model's s'_p alive on the "
                             "buffer's falls, at a MAVE run's last checkpoint (writes model_terminals.csv)")
     p_term.add_argument("runs", nargs="+", metavar="RUN_DIR")
+    p_std = sub.add_parser("std-forces", help="which term of Eq. (16), the critic's or the entropy's, widens "
+                           "the clipped Normal at a run's last checkpoint (writes std_forces.csv)")
+    p_std.add_argument("runs", nargs="+", metavar="RUN_DIR")
     p_fig = sub.add_parser("figures", help="draw every figure from the CSVs there are; trains nothing")
     p_fig.add_argument("--results", default="results")
     p_fig.add_argument("--figures", default="paper_figures")
@@ -225,6 +252,8 @@ def main(argv: list[str] | None = None) -> None:
         return plan_cost(args)
     if args.verb == "terminals":
         return terminals(args.runs)
+    if args.verb == "std-forces":
+        return std_forces(args.runs)
     if args.verb == "figures":
         from analysis.report import main as render
         render(["--results", args.results, "--figures", args.figures]

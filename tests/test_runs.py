@@ -282,3 +282,18 @@ def test_terminals_reads_a_mave_runs_checkpoint_and_refuses_a_model_free_one(tmp
         main(["terminals", str(sac)])
     assert err.value.code == 2 and "is a sac run" in capsys.readouterr().err
     assert not (sac / "model_terminals.csv").exists()
+
+
+def test_std_forces_reads_a_runs_checkpoint_and_refuses_a_deterministic_actor(tmp_path, capsys):
+    from sweeps.cli import main
+    folder = run_one("sac", "Pendulum-v1", 0, "smoke", None, [], tmp_path)
+    main(["std-forces", str(folder)])
+    header, row = (folder / "std_forces.csv").read_text().splitlines()
+    values = dict(zip(header.split(","), row.split(",")))
+    assert int(values["states"]) == min(2000, int(values["step"])) and float(values["std_mean"]) > 0
+    assert 0.0 <= float(values["q_push_up_share"]) <= 1.0 and "mean std" in capsys.readouterr().out
+    td3 = run_one("td3", "Pendulum-v1", 0, "smoke", None, [], tmp_path)
+    with pytest.raises(SystemExit) as err:
+        main(["std-forces", str(td3)])
+    assert err.value.code == 2 and "clipped-Normal" in capsys.readouterr().err
+    assert not (td3 / "std_forces.csv").exists()

@@ -91,3 +91,69 @@ def test_model_terminal_calls_count_the_falls_the_rule_calls_alive():
     assert out["alive_at_buffer_action"] == 0.5  # z 1.2 and 1.3: falls the model's s'_p misses
     assert out["alive_at_a_bar"] == 0.5  # s'_p = s whatever the action
     assert out["terminal_at_buffer_action"] == out["terminal_at_a_bar"] == 0.25  # z 0.65
+
+
+def clipped_policy(std: float):
+    """The paper's policy on 3 inputs and 2 actions with its std set to `std` everywhere."""
+    import math
+
+    import torch
+
+    from mave.nets import GaussianPolicy
+    torch.manual_seed(0)
+    pi = GaussianPolicy(3, 2, 16, clip=True)
+    with torch.no_grad():
+        last = pi.net.layers[-1]
+        last.weight[1].zero_()
+        last.bias[1].fill_(math.log(math.expm1(std)))  # softplus^-1
+    return pi
+
+
+def expected_q(pi, q, s, scale: float, z):
+    import torch
+    with torch.no_grad():
+        mean, std = pi.distribution(s)
+        return float(q(None, (mean + std * scale * z).clamp(-1, 1)).min(0).values.mean())
+
+
+def test_std_forces_match_finite_differences_of_the_expectations():
+    """A critic rising toward the bounds (sum a^2) widens the policy, one falling from them narrows
+    it; the entropy term widens a narrow clipped Normal and narrows a wide one. Each push is checked
+    against a central difference of the same expectation (the same draws z for the critic's)."""
+    import math
+
+    import pytest
+    import torch
+
+    from mave.diagnostics import std_forces
+    from mave.nets import clipped_normal_expected_log_prob
+    s = torch.randn(50, 3)
+    bowl = lambda _, a: torch.stack([a.pow(2).sum(-1), a.pow(2).sum(-1) + 1.0])  # noqa: E731
+    cap = lambda _, a: -bowl(_, a)  # noqa: E731
+    h = 1e-3
+    for std, q, q_sign, e_sign in ((0.5, bowl, 1, 1), (0.1, cap, -1, 1), (5.0, bowl, 1, -1)):
+        pi = clipped_policy(std)
+        torch.manual_seed(1)
+        out = std_forces(pi, lambda s_, a: q(s_, a), s, alpha=0.1, samples=32)
+        torch.manual_seed(1)
+        z = torch.randn(32, 50, 2)
+        fd = (expected_q(pi, q, s, math.exp(h), z) - expected_q(pi, q, s, math.exp(-h), z)) / (2 * h)
+        assert out["q_push"] == pytest.approx(fd, rel=1e-2, abs=1e-5) and math.copysign(1, out["q_push"]) == q_sign
+        with torch.no_grad():
+            mean, sd = pi.distribution(s)
+            ent = lambda c: float(-0.1 * clipped_normal_expected_log_prob(mean, sd * math.exp(c)).mean())  # noqa: E731
+        assert out["entropy_push"] == pytest.approx((ent(h) - ent(-h)) / (2 * h), rel=1e-3)
+        assert math.copysign(1, out["entropy_push"]) == e_sign
+        assert out["std_mean"] == pytest.approx(std, rel=1e-2) and out["states"] == 50
+        assert out["q_push_up_share"] == (1.0 if q_sign > 0 else 0.0)
+    assert out["clipped_share"] > 0.8  # std 5: most draws land past the bounds
+
+
+def test_std_forces_refuse_a_squashed_policy():
+    import pytest
+    import torch
+
+    from mave.diagnostics import std_forces
+    from mave.nets import GaussianPolicy
+    with pytest.raises(ValueError, match="clipped-Normal"):
+        std_forces(GaussianPolicy(3, 2, 16, squashed=True), None, torch.randn(4, 3), 0.1)

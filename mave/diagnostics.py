@@ -22,7 +22,7 @@ from .loop import read_checkpoint
 from .nets import clipped_normal_expected_log_prob
 from .terminals import alive_rule
 
-STD_COLUMNS = ["states", "std_mean", "clipped_share", "q_push", "q_push_up_share", "entropy_push", "step"]
+STD_COLUMNS = ["dim", "states", "std_mean", "std_median", "clipped_share", "q_push", "q_push_up_share", "entropy_push", "step"]
 COLUMNS = ["terminal_transitions", "alive_at_buffer_action", "alive_at_a_bar",
            "live_transitions", "terminal_at_buffer_action", "terminal_at_a_bar", "step"]
 
@@ -54,21 +54,23 @@ def model_terminal_calls(agent: MAVE, buffer: ReplayBuffer) -> dict:
             "terminal_at_a_bar": float((~at_bar[~done]).float().mean()) if live else None}
 
 
-def std_forces(actor, critic, s: torch.Tensor, alpha: float, samples: int = 64) -> dict:
-    """The two forces on the clipped Normal's std in Eq. (16), at states `s`: with every std of a
-    state scaled by e^c, the derivatives at c = 0 of
+def std_forces(actor, critic, s: torch.Tensor, alpha: float, samples: int = 64) -> list[dict]:
+    """The two forces on the clipped Normal's std in Eq. (16), at states `s`: with each std of
+    each state scaled by its own e^c, the derivatives at c = 0 of
     - q_push: E[min_i Q_i(s, clip(mean + e^c std * z, -1, 1))] over `samples` draws of z
       (pathwise: the clip is continuous, so this is the derivative of the expectation);
     - entropy_push: alpha E[-log pi(a|s)], in closed form (the term the actor differentiates);
-    each a mean over states; positive widens the policy (the actor ascends both). Also the share
-    of states where the critic's term widens it, the mean std, and the share of draws clipped.
-    `critic(s, a)` returns (members, batch)."""
+    positive widens the policy (the actor ascends both). One row per action dimension (`dim`), each
+    a mean over states, with the share of states where the critic's term widens it, the mean and
+    median std and the share of draws clipped; then a row `all` for every std scaled at once (the pushes summed
+    over dimensions). A mean std hides how the dimensions differ: a narrow one feels a strong
+    entropy push, a wide one a weak pull. `critic(s, a)` returns (members, batch)."""
     if not getattr(actor, "clipped_log_prob", False):
         raise ValueError("std_forces needs the paper's clipped-Normal policy (policy=gaussian, clip, clip_logprob)")
     with torch.no_grad():
         mean, std = actor.distribution(s)
     n, act_dim = mean.shape
-    c = torch.zeros(n, 1, requires_grad=True)  # one scale per state: the states' terms are independent
+    c = torch.zeros(n, act_dim, requires_grad=True)  # one scale per state and dimension
     wide = std * c.exp()
     z = torch.randn(samples, n, act_dim)
     u = mean + wide * z
@@ -76,10 +78,17 @@ def std_forces(actor, critic, s: torch.Tensor, alpha: float, samples: int = 64) 
                u.clamp(-1.0, 1.0).reshape(samples * n, act_dim)).min(0).values
     (q_push,) = torch.autograd.grad(q.view(samples, n).mean(0).sum(), c)
     (entropy_push,) = torch.autograd.grad(-alpha * clipped_normal_expected_log_prob(mean, std * c.exp()).sum(), c)
-    q_push, entropy_push = q_push.squeeze(1), entropy_push.squeeze(1)
-    return {"states": n, "std_mean": float(std.mean()), "clipped_share": float((u.abs() > 1).float().mean()),
-            "q_push": float(q_push.mean()), "q_push_up_share": float((q_push > 0).float().mean()),
-            "entropy_push": float(entropy_push.mean())}
+    clipped = (u.abs() > 1).float().mean(0)
+    rows = [{"dim": d, "states": n, "std_mean": float(std[:, d].mean()), "std_median": float(std[:, d].median()),
+             "clipped_share": float(clipped[:, d].mean()),
+             "q_push": float(q_push[:, d].mean()), "q_push_up_share": float((q_push[:, d] > 0).float().mean()),
+             "entropy_push": float(entropy_push[:, d].mean())} for d in range(act_dim)]
+    q_all = q_push.sum(1)
+    rows.append({"dim": "all", "states": n, "std_mean": float(std.mean()), "std_median": float(std.median()),
+                 "clipped_share": float(clipped.mean()),
+                 "q_push": float(q_all.mean()), "q_push_up_share": float((q_all > 0).float().mean()),
+                 "entropy_push": float(entropy_push.sum(1).mean())})
+    return rows
 
 
 def load_run(run_dir: Path, agent_cls=MAVE):
@@ -103,8 +112,9 @@ def load_run(run_dir: Path, agent_cls=MAVE):
     return cfg, agent, buffer, state["t"]
 
 
-def write_row(path: Path, columns: list[str], row: dict) -> None:
-    runlog.atomic_write(path, ",".join(columns) + "\n" + ",".join(runlog.format_cell(row[c]) for c in columns) + "\n")
+def write_rows(path: Path, columns: list[str], rows: list[dict]) -> None:
+    lines = [",".join(columns)] + [",".join(runlog.format_cell(row[c]) for c in columns) for row in rows]
+    runlog.atomic_write(path, "\n".join(lines) + "\n")
 
 
 def measure_run(run_dir: Path) -> dict:
@@ -115,17 +125,19 @@ def measure_run(run_dir: Path) -> dict:
     cfg, agent, buffer, step = load_run(run_dir)
     torch.manual_seed(cfg.seed)  # a_bar's draw
     row = {**model_terminal_calls(agent, buffer), "step": step}
-    write_row(Path(run_dir) / "model_terminals.csv", COLUMNS, row)
+    write_rows(Path(run_dir) / "model_terminals.csv", COLUMNS, [row])
     return row
 
 
-def measure_std_forces(run_dir: Path, agent_cls: type[ActorCritic], states: int = 2000, samples: int = 64) -> dict:
+def measure_std_forces(run_dir: Path, agent_cls: type[ActorCritic], states: int = 2000,
+                       samples: int = 64) -> list[dict]:
     """`std_forces` at `states` of the buffer's rows (drawn with the run's seed) at the run's newest
     checkpoint, written to its std_forces.csv."""
     cfg, agent, buffer, step = load_run(run_dir, agent_cls)
     gen = torch.Generator().manual_seed(cfg.seed)
-    rows = torch.randperm(buffer.size, generator=gen)[:states]
+    picked = torch.randperm(buffer.size, generator=gen)[:states]
     torch.manual_seed(cfg.seed)  # the draws of z
-    row = {**std_forces(agent.actor, agent.critic, buffer.s[rows], agent.entropy_weight(), samples), "step": step}
-    write_row(Path(run_dir) / "std_forces.csv", STD_COLUMNS, row)
-    return row
+    rows = [{**row, "step": step} for row in std_forces(agent.actor, agent.critic, buffer.s[picked],
+                                                        agent.entropy_weight(), samples)]
+    write_rows(Path(run_dir) / "std_forces.csv", STD_COLUMNS, rows)
+    return rows

@@ -184,15 +184,17 @@ def std_forces(runs: list[str]) -> None:
             agent = (runlog.read_config(Path(run)) or {}).get("agent")
             if agent not in AGENTS:
                 raise ValueError(f"{run}: no run of ours with a config.json (agent {agent!r})")
-            row = measure_std_forces(Path(run), AGENTS[agent])
+            rows = measure_std_forces(Path(run), AGENTS[agent])
         except (ValueError, OSError) as err:
             print(f"error: {err}", file=sys.stderr)
             failed = True
             continue
-        print(f"{run} at step {row['step']}: mean std {row['std_mean']:.2f}, {100 * row['clipped_share']:.0f}% of "
-              f"draws clipped; d/dlog(std) of E[min Q] {row['q_push']:+.3g} (widens at "
-              f"{100 * row['q_push_up_share']:.0f}% of {row['states']} states), of alpha E[-log pi] "
-              f"{row['entropy_push']:+.3g}")
+        print(f"{run} at step {rows[0]['step']}, {rows[0]['states']} states; d/dlog(std) of E[min Q] and of "
+              "alpha E[-log pi] (positive widens):")
+        for row in rows:
+            print(f"  action {row['dim']}: std mean {row['std_mean']:.2f}, median {row['std_median']:.2f}, {100 * row['clipped_share']:.0f}% of draws "
+                  f"clipped; critic {row['q_push']:+.3g} (widens at {100 * row['q_push_up_share']:.0f}% of states), "
+                  f"entropy {row['entropy_push']:+.3g}")
     if failed:
         sys.exit(2)
 

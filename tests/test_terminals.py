@@ -93,8 +93,8 @@ def test_model_terminal_calls_count_the_falls_the_rule_calls_alive():
     assert out["terminal_at_buffer_action"] == out["terminal_at_a_bar"] == 0.25  # z 0.65
 
 
-def clipped_policy(std: float):
-    """The paper's policy on 3 inputs and 2 actions with its std set to `std` everywhere."""
+def clipped_policy(stds):
+    """The paper's policy on 3 inputs and 2 actions with its std set to `stds` (one per action) everywhere."""
     import math
 
     import torch
@@ -105,11 +105,11 @@ def clipped_policy(std: float):
     with torch.no_grad():
         last = pi.net.layers[-1]
         last.weight[1].zero_()
-        last.bias[1].fill_(math.log(math.expm1(std)))  # softplus^-1
+        last.bias[1].copy_(torch.tensor([math.log(math.expm1(sd)) for sd in stds]))  # softplus^-1
     return pi
 
 
-def expected_q(pi, q, s, scale: float, z):
+def expected_q(pi, q, s, scale, z):
     import torch
     with torch.no_grad():
         mean, std = pi.distribution(s)
@@ -118,8 +118,9 @@ def expected_q(pi, q, s, scale: float, z):
 
 def test_std_forces_match_finite_differences_of_the_expectations():
     """A critic rising toward the bounds (sum a^2) widens the policy, one falling from them narrows
-    it; the entropy term widens a narrow clipped Normal and narrows a wide one. Each push is checked
-    against a central difference of the same expectation (the same draws z for the critic's)."""
+    it; the entropy term widens a narrow clipped Normal and narrows a wide one. Each push, per
+    action and for both at once, is checked against a central difference of the same expectation
+    (the same draws z for the critic's)."""
     import math
 
     import pytest
@@ -131,22 +132,28 @@ def test_std_forces_match_finite_differences_of_the_expectations():
     bowl = lambda _, a: torch.stack([a.pow(2).sum(-1), a.pow(2).sum(-1) + 1.0])  # noqa: E731
     cap = lambda _, a: -bowl(_, a)  # noqa: E731
     h = 1e-3
-    for std, q, q_sign, e_sign in ((0.5, bowl, 1, 1), (0.1, cap, -1, 1), (5.0, bowl, 1, -1)):
-        pi = clipped_policy(std)
+    for stds, q, q_sign, e_signs in (((0.5, 0.3), bowl, 1, (1, 1)), ((0.1, 0.2), cap, -1, (1, 1)),
+                                     ((0.2, 5.0), bowl, 1, (1, -1))):
+        pi = clipped_policy(stds)
         torch.manual_seed(1)
-        out = std_forces(pi, lambda s_, a: q(s_, a), s, alpha=0.1, samples=32)
+        rows = std_forces(pi, lambda s_, a: q(s_, a), s, alpha=0.1, samples=32)
         torch.manual_seed(1)
         z = torch.randn(32, 50, 2)
-        fd = (expected_q(pi, q, s, math.exp(h), z) - expected_q(pi, q, s, math.exp(-h), z)) / (2 * h)
-        assert out["q_push"] == pytest.approx(fd, rel=1e-2, abs=1e-5) and math.copysign(1, out["q_push"]) == q_sign
         with torch.no_grad():
             mean, sd = pi.distribution(s)
-            ent = lambda c: float(-0.1 * clipped_normal_expected_log_prob(mean, sd * math.exp(c)).mean())  # noqa: E731
-        assert out["entropy_push"] == pytest.approx((ent(h) - ent(-h)) / (2 * h), rel=1e-3)
-        assert math.copysign(1, out["entropy_push"]) == e_sign
-        assert out["std_mean"] == pytest.approx(std, rel=1e-2) and out["states"] == 50
-        assert out["q_push_up_share"] == (1.0 if q_sign > 0 else 0.0)
-    assert out["clipped_share"] > 0.8  # std 5: most draws land past the bounds
+        for d, row in zip((0, 1, "all"), rows):
+            assert row["dim"] == d and row["states"] == 50
+            up = torch.ones(2) if d == "all" else torch.eye(2)[d]  # which stds the scale moves
+            fd = (expected_q(pi, q, s, torch.exp(h * up), z) - expected_q(pi, q, s, torch.exp(-h * up), z)) / (2 * h)
+            assert row["q_push"] == pytest.approx(fd, rel=1e-2, abs=1e-5) and math.copysign(1, row["q_push"]) == q_sign
+            ent = lambda c: float(-0.1 * clipped_normal_expected_log_prob(mean, sd * torch.exp(c * up)).mean())  # noqa: E731
+            assert row["entropy_push"] == pytest.approx((ent(h) - ent(-h)) / (2 * h), rel=1e-3)
+            # per state the push is a 32-draw estimate, so a few states may read the other way
+            assert row["q_push_up_share"] >= 0.9 if q_sign > 0 else row["q_push_up_share"] <= 0.1
+        assert [math.copysign(1, r["entropy_push"]) for r in rows[:2]] == list(e_signs)
+        assert [r["std_mean"] for r in rows[:2]] == pytest.approx(stds, rel=1e-2)
+        assert [r["std_median"] for r in rows[:2]] == pytest.approx(stds, rel=1e-2)
+    assert rows[1]["clipped_share"] > 0.8 > rows[0]["clipped_share"]  # std 5: most draws past the bounds
 
 
 def test_std_forces_refuse_a_squashed_policy():

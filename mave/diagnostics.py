@@ -22,7 +22,8 @@ from .loop import read_checkpoint
 from .nets import clipped_normal_expected_log_prob
 from .terminals import alive_rule
 
-STD_COLUMNS = ["dim", "states", "std_mean", "std_median", "clipped_share", "q_push", "q_push_up_share", "entropy_push", "step"]
+SATURATED = 0.99  # |mean| past this: 1 - tanh^2 < 0.02
+STD_COLUMNS = ["dim", "states", "mean_saturated", "std_mean", "std_median", "clipped_share", "q_push", "q_push_up_share", "entropy_push", "step"]
 COLUMNS = ["terminal_transitions", "alive_at_buffer_action", "alive_at_a_bar",
            "live_transitions", "terminal_at_buffer_action", "terminal_at_a_bar", "step"]
 
@@ -61,8 +62,9 @@ def std_forces(actor, critic, s: torch.Tensor, alpha: float, samples: int = 64) 
       (pathwise: the clip is continuous, so this is the derivative of the expectation);
     - entropy_push: alpha E[-log pi(a|s)], in closed form (the term the actor differentiates);
     positive widens the policy (the actor ascends both). One row per action dimension (`dim`), each
-    a mean over states, with the share of states where the critic's term widens it, the mean and
-    median std and the share of draws clipped; then a row `all` for every std scaled at once (the pushes summed
+    a mean over states, with the share of states where the critic's term widens it, the share whose
+    mean sits at a bound (|tanh| > 0.99: the mean's gradient is under 2% of its value at 0), the
+    mean and median std and the share of draws clipped; then a row `all` for every std scaled at once (the pushes summed
     over dimensions). A mean std hides how the dimensions differ: a narrow one feels a strong
     entropy push, a wide one a weak pull. `critic(s, a)` returns (members, batch)."""
     if not getattr(actor, "clipped_log_prob", False):
@@ -79,12 +81,13 @@ def std_forces(actor, critic, s: torch.Tensor, alpha: float, samples: int = 64) 
     (q_push,) = torch.autograd.grad(q.view(samples, n).mean(0).sum(), c)
     (entropy_push,) = torch.autograd.grad(-alpha * clipped_normal_expected_log_prob(mean, std * c.exp()).sum(), c)
     clipped = (u.abs() > 1).float().mean(0)
-    rows = [{"dim": d, "states": n, "std_mean": float(std[:, d].mean()), "std_median": float(std[:, d].median()),
+    saturated = (mean.abs() > SATURATED).float()
+    rows = [{"dim": d, "states": n, "mean_saturated": float(saturated[:, d].mean()), "std_mean": float(std[:, d].mean()), "std_median": float(std[:, d].median()),
              "clipped_share": float(clipped[:, d].mean()),
              "q_push": float(q_push[:, d].mean()), "q_push_up_share": float((q_push[:, d] > 0).float().mean()),
              "entropy_push": float(entropy_push[:, d].mean())} for d in range(act_dim)]
     q_all = q_push.sum(1)
-    rows.append({"dim": "all", "states": n, "std_mean": float(std.mean()), "std_median": float(std.median()),
+    rows.append({"dim": "all", "states": n, "mean_saturated": float(saturated.mean()), "std_mean": float(std.mean()), "std_median": float(std.median()),
                  "clipped_share": float(clipped.mean()),
                  "q_push": float(q_all.mean()), "q_push_up_share": float((q_all > 0).float().mean()),
                  "entropy_push": float(entropy_push.sum(1).mean())})

@@ -192,7 +192,8 @@ def std_forces(runs: list[str]) -> None:
         print(f"{run} at step {rows[0]['step']}, {rows[0]['states']} states; d/dlog(std) of E[min Q] and of "
               "alpha E[-log pi] (positive widens):")
         for row in rows:
-            print(f"  action {row['dim']}: std mean {row['std_mean']:.2f}, median {row['std_median']:.2f}, {100 * row['clipped_share']:.0f}% of draws "
+            print(f"  action {row['dim']}: mean at a bound at {100 * row['mean_saturated']:.0f}% of states; "
+                  f"std mean {row['std_mean']:.2f}, median {row['std_median']:.2f}, {100 * row['clipped_share']:.0f}% of draws "
                   f"clipped; critic {row['q_push']:+.3g} (widens at {100 * row['q_push_up_share']:.0f}% of states), "
                   f"entropy {row['entropy_push']:+.3g}")
     if failed:

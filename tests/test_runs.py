@@ -293,7 +293,7 @@ def test_std_forces_reads_a_runs_checkpoint_and_refuses_a_deterministic_actor(tm
     assert [r["dim"] for r in rows] == ["0", "all"]  # Pendulum: one action, then all at once
     assert int(rows[0]["states"]) == min(2000, int(rows[0]["step"])) and float(rows[0]["std_mean"]) > 0
     assert float(rows[0]["q_push"]) == pytest.approx(float(rows[1]["q_push"]))
-    assert 0.0 <= float(rows[0]["q_push_up_share"]) <= 1.0 and "action all: std mean" in capsys.readouterr().out
+    assert 0.0 <= float(rows[0]["q_push_up_share"]) <= 1.0 and "action all: mean at a bound" in capsys.readouterr().out
     td3 = run_one("td3", "Pendulum-v1", 0, "smoke", None, [], tmp_path)
     with pytest.raises(SystemExit) as err:
         main(["std-forces", str(td3)])

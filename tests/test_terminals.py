@@ -153,7 +153,25 @@ def test_std_forces_match_finite_differences_of_the_expectations():
         assert [math.copysign(1, r["entropy_push"]) for r in rows[:2]] == list(e_signs)
         assert [r["std_mean"] for r in rows[:2]] == pytest.approx(stds, rel=1e-2)
         assert [r["std_median"] for r in rows[:2]] == pytest.approx(stds, rel=1e-2)
+        assert all(r["mean_saturated"] == float((mean.abs() > 0.99).float().mean()) for r in rows[2:])
     assert rows[1]["clipped_share"] > 0.8 > rows[0]["clipped_share"]  # std 5: most draws past the bounds
+
+
+def test_std_forces_count_means_at_a_bound():
+    import torch
+
+    from mave.diagnostics import std_forces
+    pi = clipped_policy((0.3, 0.3))
+    with torch.no_grad():  # the means: tanh of the bias alone, 0 first, then tanh(5) on action 0
+        pi.net.layers[-1].weight[0].zero_()
+        pi.net.layers[-1].bias[0].copy_(torch.tensor([0.0, 0.0]))
+    s = torch.randn(40, 3)
+    flat = lambda _, a: torch.stack([0.0 * a.sum(-1)] * 2)  # noqa: E731
+    assert [r["mean_saturated"] for r in std_forces(pi, flat, s, 0.1)] == [0.0, 0.0, 0.0]
+    with torch.no_grad():
+        pi.net.layers[-1].bias[0, 0, 0] = 5.0
+    rows = std_forces(pi, flat, s, 0.1)
+    assert [r["mean_saturated"] for r in rows] == [1.0, 0.0, 0.5] and rows[0]["clipped_share"] > 0.4
 
 
 def test_std_forces_refuse_a_squashed_policy():

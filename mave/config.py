@@ -125,6 +125,9 @@ class Config:
     qbias_episodes: int = 2
     qbias_tail_tol: float = 0.01
     checkpoint_every: int = 50_000
+    # at each checkpoint and at the end, mave.std_forces into std_forces.csv, for a run whose policy is
+    # the paper's clipped Normal (no other has that std; like the model columns, nothing is written)
+    record_std_forces: bool = False
     # per-task overrides, applied by resolve(): {env_id: {key: value}}
     env_overrides: dict = field(default_factory=dict)
 

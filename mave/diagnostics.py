@@ -4,8 +4,7 @@
 rule calls the model's s'_p alive (DESIGN 6.6). Where it does, the model half of Eq. (12)-(14)
 bootstraps through a fall and the fall's penalty vanishes from the target where it matters.
 
-`std_forces`: which term of Eq. (16) pushes the clipped Normal's std up or down at the buffer's
-states: the critic's (E[min Q] under a wider policy) or the entropy's (alpha E[-log pi]).
+`measure_std_forces`: mave.std_forces at a checkpoint's buffer states.
 """
 from __future__ import annotations
 
@@ -19,11 +18,9 @@ from .buffer import ReplayBuffer
 from .config import Config
 from .envs import dims, make_env
 from .loop import read_checkpoint
-from .nets import clipped_normal_expected_log_prob
+from .std_forces import at_buffer_states, record
 from .terminals import alive_rule
 
-SATURATED = 0.99  # |mean| past this: 1 - tanh^2 < 0.02
-STD_COLUMNS = ["dim", "states", "mean_saturated", "std_mean", "std_median", "clipped_share", "q_push", "q_push_up_share", "entropy_push", "step"]
 COLUMNS = ["terminal_transitions", "alive_at_buffer_action", "alive_at_a_bar",
            "live_transitions", "terminal_at_buffer_action", "terminal_at_a_bar", "step"]
 
@@ -53,45 +50,6 @@ def model_terminal_calls(agent: MAVE, buffer: ReplayBuffer) -> dict:
             "alive_at_a_bar": float(at_bar[done].float().mean()) if terminal else None,
             "terminal_at_buffer_action": float((~at_a[~done]).float().mean()) if live else None,
             "terminal_at_a_bar": float((~at_bar[~done]).float().mean()) if live else None}
-
-
-def std_forces(actor, critic, s: torch.Tensor, alpha: float, samples: int = 64) -> list[dict]:
-    """The two forces on the clipped Normal's std in Eq. (16), at states `s`: with each std of
-    each state scaled by its own e^c, the derivatives at c = 0 of
-    - q_push: E[min_i Q_i(s, clip(mean + e^c std * z, -1, 1))] over `samples` draws of z
-      (pathwise: the clip is continuous, so this is the derivative of the expectation);
-    - entropy_push: alpha E[-log pi(a|s)], in closed form (the term the actor differentiates);
-    positive widens the policy (the actor ascends both). One row per action dimension (`dim`), each
-    a mean over states, with the share of states where the critic's term widens it, the share whose
-    mean sits at a bound (|tanh| > 0.99: the mean's gradient is under 2% of its value at 0), the
-    mean and median std and the share of draws clipped; then a row `all` for every std scaled at once (the pushes summed
-    over dimensions). A mean std hides how the dimensions differ: a narrow one feels a strong
-    entropy push, a wide one a weak pull. `critic(s, a)` returns (members, batch)."""
-    if not getattr(actor, "clipped_log_prob", False):
-        raise ValueError("std_forces needs the paper's clipped-Normal policy (policy=gaussian, clip, clip_logprob)")
-    with torch.no_grad():
-        mean, std = actor.distribution(s)
-    n, act_dim = mean.shape
-    c = torch.zeros(n, act_dim, requires_grad=True)  # one scale per state and dimension
-    wide = std * c.exp()
-    z = torch.randn(samples, n, act_dim)
-    u = mean + wide * z
-    q = critic(s.expand(samples, n, -1).reshape(samples * n, -1),
-               u.clamp(-1.0, 1.0).reshape(samples * n, act_dim)).min(0).values
-    (q_push,) = torch.autograd.grad(q.view(samples, n).mean(0).sum(), c)
-    (entropy_push,) = torch.autograd.grad(-alpha * clipped_normal_expected_log_prob(mean, std * c.exp()).sum(), c)
-    clipped = (u.abs() > 1).float().mean(0)
-    saturated = (mean.abs() > SATURATED).float()
-    rows = [{"dim": d, "states": n, "mean_saturated": float(saturated[:, d].mean()), "std_mean": float(std[:, d].mean()), "std_median": float(std[:, d].median()),
-             "clipped_share": float(clipped[:, d].mean()),
-             "q_push": float(q_push[:, d].mean()), "q_push_up_share": float((q_push[:, d] > 0).float().mean()),
-             "entropy_push": float(entropy_push[:, d].mean())} for d in range(act_dim)]
-    q_all = q_push.sum(1)
-    rows.append({"dim": "all", "states": n, "mean_saturated": float(saturated.mean()), "std_mean": float(std.mean()), "std_median": float(std.median()),
-                 "clipped_share": float(clipped.mean()),
-                 "q_push": float(q_all.mean()), "q_push_up_share": float((q_all > 0).float().mean()),
-                 "entropy_push": float(entropy_push.sum(1).mean())})
-    return rows
 
 
 def load_run(run_dir: Path, agent_cls=MAVE):
@@ -132,15 +90,9 @@ def measure_run(run_dir: Path) -> dict:
     return row
 
 
-def measure_std_forces(run_dir: Path, agent_cls: type[ActorCritic], states: int = 2000,
-                       samples: int = 64) -> list[dict]:
-    """`std_forces` at `states` of the buffer's rows (drawn with the run's seed) at the run's newest
-    checkpoint, written to its std_forces.csv."""
+def measure_std_forces(run_dir: Path, agent_cls: type[ActorCritic]) -> list[dict]:
+    """`std_forces` at the run's newest checkpoint, into its std_forces.csv (replacing that step's rows)."""
     cfg, agent, buffer, step = load_run(run_dir, agent_cls)
-    gen = torch.Generator().manual_seed(cfg.seed)
-    picked = torch.randperm(buffer.size, generator=gen)[:states]
-    torch.manual_seed(cfg.seed)  # the draws of z
-    rows = [{**row, "step": step} for row in std_forces(agent.actor, agent.critic, buffer.s[picked],
-                                                        agent.entropy_weight(), samples)]
-    write_rows(Path(run_dir) / "std_forces.csv", STD_COLUMNS, rows)
+    rows = at_buffer_states(agent, buffer, cfg.seed, step)
+    record(Path(run_dir) / "std_forces.csv", rows)
     return rows

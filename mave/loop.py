@@ -24,6 +24,7 @@ from .envs import dims, make_env
 from .errors import DivergedError, RunFolderError
 from .evaluate import EpisodeRunner, evaluate
 from .schedules import k_at
+from .std_forces import applies, at_buffer_states, record
 
 
 def read_checkpoint(path: Path) -> dict:
@@ -121,6 +122,7 @@ class Trainer:
             if checkpoint_due and (offline or self.obs is None):
                 self.train_time += time.perf_counter() - tick
                 self.save_checkpoint()
+                self.record_std_forces()
                 tick = time.perf_counter()
                 checkpoint_due = False
             if not offline:
@@ -135,6 +137,7 @@ class Trainer:
                 tick = time.perf_counter()
             if self.t % cfg.checkpoint_every == 0:
                 checkpoint_due = True
+        self.record_std_forces()
         runlog.mark_done(self.run_dir, {"steps": self.t, "rows": len(self.log.rows),
                                         "wall_time_s": round(self.wall_time, 3)})
         self.close()
@@ -160,6 +163,11 @@ class Trainer:
         self.heartbeat(row["sps"])
         self.loss_sums, self.loss_counts = {}, {}
         self.train_time, self.steps_since_eval = 0.0, 0
+
+    def record_std_forces(self) -> None:
+        """`record_std_forces`: the std's two forces now, out of the training time and its RNG."""
+        if self.cfg.record_std_forces and applies(self.agent.actor) and self.buffer.size:
+            record(self.run_dir / "std_forces.csv", at_buffer_states(self.agent, self.buffer, self.cfg.seed, self.t))
 
     def heartbeat(self, sps: float | None) -> None:
         phase = ("warmup" if self.t < self.cfg.warmup_steps

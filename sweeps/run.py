@@ -5,9 +5,10 @@ import traceback
 from pathlib import Path
 
 
-# how the update runs, not what it computes (compiled and eager agree, tests/test_speed.py): a run
-# started eager may resume compiled, as the paper profile's runs from before it compiled will
-EXECUTION_KEYS = ("compile",)
+# how a run executes, not what it computes: compiled and eager agree (tests/test_speed.py), so a run
+# started eager may resume compiled; recording the std's forces touches no training number or RNG
+# (tests/test_std_forces.py), so a run may resume with it on
+EXECUTION_KEYS = ("compile", "record_std_forces")
 
 
 def changed_keys(previous: dict, current: dict) -> list[str]:

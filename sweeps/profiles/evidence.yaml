@@ -15,6 +15,8 @@ eval_episodes: 10
 qbias_every: 5  # q_bias and the model errors every 5k steps: 20 points a run, 2 stochastic episodes each
 buffer_size: 1000000
 checkpoint_every: 10000
+# what holds the std (and the means) at each checkpoint: std_forces.csv, committed with the run
+record_std_forces: true
 compile: default
 sweep:
   tasks: [Hopper-v5]

@@ -73,11 +73,6 @@ def load_run(run_dir: Path, agent_cls=MAVE):
     return cfg, agent, buffer, state["t"]
 
 
-def write_rows(path: Path, columns: list[str], rows: list[dict]) -> None:
-    lines = [",".join(columns)] + [",".join(runlog.format_cell(row[c]) for c in columns) for row in rows]
-    runlog.atomic_write(path, "\n".join(lines) + "\n")
-
-
 def measure_run(run_dir: Path) -> dict:
     """`model_terminal_calls` at a MAVE run's newest checkpoint, written to its model_terminals.csv."""
     settings = runlog.read_config(Path(run_dir)) or {}
@@ -86,7 +81,7 @@ def measure_run(run_dir: Path) -> dict:
     cfg, agent, buffer, step = load_run(run_dir)
     torch.manual_seed(cfg.seed)  # a_bar's draw
     row = {**model_terminal_calls(agent, buffer), "step": step}
-    write_rows(Path(run_dir) / "model_terminals.csv", COLUMNS, [row])
+    runlog.write_table(Path(run_dir) / "model_terminals.csv", COLUMNS, [row])
     return row
 
 

@@ -47,6 +47,12 @@ def format_cell(value) -> str:
     return str(value)
 
 
+def write_table(path: Path, columns: list[str], rows: list[dict]) -> None:
+    """A small CSV of `rows` (values through format_cell), written atomically."""
+    lines = [",".join(columns)] + [",".join(format_cell(row[c]) for c in columns) for row in rows]
+    atomic_write(path, "\n".join(lines) + "\n")
+
+
 def package_versions() -> dict:
     from importlib.metadata import PackageNotFoundError, version
     out = {"python": platform.python_version()}

@@ -81,6 +81,4 @@ def record(path: Path, rows: list[dict]) -> None:
     if path.exists():
         with open(path, newline="") as f:
             kept = [r for r in csv.DictReader(f) if r["step"] not in steps]
-    new = [{c: runlog.format_cell(row[c]) for c in STD_COLUMNS} for row in rows]
-    lines = [",".join(STD_COLUMNS)] + [",".join(r[c] for c in STD_COLUMNS) for r in kept + new]
-    runlog.atomic_write(path, "\n".join(lines) + "\n")
+    runlog.write_table(path, STD_COLUMNS, kept + rows)  # kept rows are strings already: format_cell keeps them

@@ -64,7 +64,7 @@ PROBES = {"mave-lin-squashed": "the squashed policy", "mave-lin-slow": "a slow k
 
 def per_run(df: pd.DataFrame) -> pd.DataFrame:
     """Per complete run: final return, AUC, the return at the end of its on-line phase, mean q_bias
-    over its second half, its last model errors, and its length."""
+    over its second half, its last model errors and k, its largest policy std, and its length."""
     finals = stats.final_returns(df).set_index(["algo", "env", "seed"])
     areas = stats.curve_areas(df).set_index(["algo", "env", "seed"])
     rows = []
@@ -81,6 +81,7 @@ def per_run(df: pd.DataFrame) -> pd.DataFrame:
                      "offline": bool((run["phase"] == "offline").any()),
                      "q_bias": late["q_bias"].dropna().mean() if late["q_bias"].notna().any() else np.nan,
                      "state_mse": last("model_state_mse"), "reward_mse": last("model_reward_mse"),
+                     "k_end": last("k"), "std_max": run["policy_std"].max(),
                      "last_step": int(run["step"].max())})
     return pd.DataFrame(rows)
 
@@ -283,11 +284,7 @@ def arm_summary(complete: pd.DataFrame) -> pd.DataFrame:
     evaluation (`mave`'s literal k is near 0 at this budget), and the mean over runs of the
     largest policy std a run logged (a std that runs away leaves nearly every action clipped);
     blank for an arm without k or std."""
-    keys = ["algo", "env", "seed"]
-    ordered = complete.sort_values("step").groupby(keys)
-    runs = per_run(complete).join(ordered["k"].last().rename("k_end"), on=keys)
-    runs = runs.join(ordered["policy_std"].max().rename("std_max"), on=keys)
-    out = runs.groupby(["env", "algo"]).agg(**{"complete runs": ("seed", "nunique"),
+    out = per_run(complete).groupby(["env", "algo"]).agg(**{"complete runs": ("seed", "nunique"),
                                                "mean final return": ("final_return", "mean"),
                                                "k at the end": ("k_end", "mean"),
                                                "largest policy std": ("std_max", "mean")}).reset_index()
@@ -315,7 +312,8 @@ def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, 
             "Verdicts: " + (", ".join(f"{n} {v}" for v, n in sorted(verdicts.items())) or "none") + ".", "",
             markdown(table) if not table.empty else "(no claim could be computed: no runs)", "",
             "Complete runs per task and arm, with their mean final return, the k their target ended at "
-            "and the largest policy std they logged (a single run's number is a curve, not evidence):", "", markdown(counts) if not counts.empty else "(none)", "", END]
+            "and the largest policy std they logged (a single run's number is a curve, not evidence):", "",
+            markdown(counts) if not counts.empty else "(none)", "", END]
     return "\n".join(text), table
 
 

@@ -14,6 +14,14 @@ from torch import nn
 from torch.nn import functional as F
 
 
+def batched_affine(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """x @ w + b for E members: w (E, in, out), b (E, 1, out); a 2-D x is shared by all E."""
+    if x.dim() == 2:
+        # a stride-0 view, not matmul's broadcast, which returns a non-contiguous result
+        x = x.expand(w.shape[0], *x.shape)
+    return torch.baddbmm(b, x, w)
+
+
 class BatchedLinear(nn.Module):
     """E independent linear layers: (E, B, in) -> (E, B, out); a 2-D input is shared by all E."""
 
@@ -27,10 +35,7 @@ class BatchedLinear(nn.Module):
         w, b = (self.weight.detach(), self.bias.detach()) if frozen else (self.weight, self.bias)
         if member is not None:  # one member alone: (1, B, out)
             w, b = w[member: member + 1], b[member: member + 1]
-        if x.dim() == 2:
-            # a stride-0 view, not matmul's broadcast, which returns a non-contiguous result
-            x = x.expand(w.shape[0], *x.shape)
-        return torch.baddbmm(b, x, w)
+        return batched_affine(x, w, b)
 
 
 class BatchedMLP(nn.Module):
@@ -80,14 +85,13 @@ def numpy_member(mlp: BatchedMLP, member: int, live: bool = False):
 
 
 class FirstLayerAtAction(torch.autograd.Function):
-    """A frozen first layer at the input (s, a), BatchedLinear's computation, whose backward gives
+    """A frozen first layer at the input (s, a), `batched_affine` as BatchedLinear, whose backward gives
     the gradient at a alone: the actor's losses differentiate Q(s, a) in a only, and the full input
     gradient would compute the state's columns too (348 of 365 on Humanoid-v5) to throw them away."""
 
     @staticmethod
     def forward(s, a, weight, bias):
-        x = torch.cat([s, a], dim=-1)
-        return torch.baddbmm(bias, x.expand(weight.shape[0], *x.shape), weight)
+        return batched_affine(torch.cat([s, a], dim=-1), weight, bias)
 
     @staticmethod
     def setup_context(ctx, inputs, output):

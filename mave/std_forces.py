@@ -24,7 +24,7 @@ def applies(actor) -> bool:
     return bool(getattr(actor, "clipped_log_prob", False))
 
 
-def std_forces(actor, critic, s: torch.Tensor, alpha: float, samples: int = 64,
+def std_forces(actor, critic, s: torch.Tensor, alpha: float, samples: int = SAMPLES,
                generator: torch.Generator | None = None) -> list[dict]:
     """The two forces on the clipped Normal's std in Eq. (16), at states `s`: with each std of
     each state scaled by its own e^c, the derivatives at c = 0 of

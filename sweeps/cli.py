@@ -152,52 +152,58 @@ def plan_cost(args) -> None:
     print(cost.plan_text(list(p.configs.values()), jobs, rates))
 
 
-def terminals(runs: list[str]) -> None:
-    """`mave.diagnostics.measure_run` for each run folder; one line each."""
-    from mave.diagnostics import measure_run
+def each_run(runs: list[str], measure, show) -> None:
+    """`measure(folder)` for each run folder and `show(folder, result)`; a folder it cannot read
+    gets one error line, the rest still run, and the exit status is 2 if any failed."""
     failed = False
     for run in runs:
         try:
-            row = measure_run(Path(run))
+            result = measure(Path(run))
         except (ValueError, OSError) as err:
             print(f"error: {err}", file=sys.stderr)
             failed = True
             continue
-        def share(x):
-            return "-" if x is None else f"{100 * x:.1f}%"
+        show(run, result)
+    if failed:
+        sys.exit(2)
+
+
+def terminals(runs: list[str]) -> None:
+    """`mave.diagnostics.measure_run` for each run folder; one line each."""
+    from mave.diagnostics import measure_run
+
+    def share(x):
+        return "-" if x is None else f"{100 * x:.1f}%"
+
+    def show(run, row):
         print(f"{run}: {row['terminal_transitions']} falls in the buffer at step {row['step']}; the rule calls "
               f"s'_p alive on {share(row['alive_at_buffer_action'])} of them at the buffer's action, "
               f"{share(row['alive_at_a_bar'])} at a_bar; it calls {share(row['terminal_at_buffer_action'])} "
               f"of the live transitions terminal at the buffer's action, {share(row['terminal_at_a_bar'])} at a_bar")
-    if failed:
-        sys.exit(2)
+    each_run(runs, measure_run, show)
 
 
 def std_forces(runs: list[str]) -> None:
-    """`mave.diagnostics.measure_std_forces` for each run folder; one line each."""
+    """`mave.diagnostics.measure_std_forces` for each run folder; a line per action."""
     from baselines.registry import AGENTS
     from mave import runlog
     from mave.diagnostics import measure_std_forces
-    failed = False
-    for run in runs:
-        try:
-            agent = (runlog.read_config(Path(run)) or {}).get("agent")
-            if agent not in AGENTS:
-                raise ValueError(f"{run}: no run of ours with a config.json (agent {agent!r})")
-            rows = measure_std_forces(Path(run), AGENTS[agent])
-        except (ValueError, OSError) as err:
-            print(f"error: {err}", file=sys.stderr)
-            failed = True
-            continue
+
+    def measure(folder: Path):
+        agent = (runlog.read_config(folder) or {}).get("agent")
+        if agent not in AGENTS:
+            raise ValueError(f"{folder}: no run of ours with a config.json (agent {agent!r})")
+        return measure_std_forces(folder, AGENTS[agent])
+
+    def show(run, rows):
         print(f"{run} at step {rows[0]['step']}, {rows[0]['states']} states; d/dlog(std) of E[min Q] and of "
               "alpha E[-log pi] (positive widens):")
         for row in rows:
             print(f"  action {row['dim']}: mean at a bound at {100 * row['mean_saturated']:.0f}% of states; "
-                  f"std mean {row['std_mean']:.2f}, median {row['std_median']:.2f}, {100 * row['clipped_share']:.0f}% of draws "
-                  f"clipped; critic {row['q_push']:+.3g} (widens at {100 * row['q_push_up_share']:.0f}% of states), "
-                  f"entropy {row['entropy_push']:+.3g}")
-    if failed:
-        sys.exit(2)
+                  f"std mean {row['std_mean']:.2f}, median {row['std_median']:.2f}, "
+                  f"{100 * row['clipped_share']:.0f}% of draws clipped; critic {row['q_push']:+.3g} "
+                  f"(widens at {100 * row['q_push_up_share']:.0f}% of states), entropy {row['entropy_push']:+.3g}")
+    each_run(runs, measure, show)
 
 
 def main(argv: list[str] | None = None) -> None:

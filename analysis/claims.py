@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import stats
+from . import forces, stats
 from .load import complete_runs, load_runs
 from .report import exit_on_bad_input, markdown, replace_marked
 
@@ -301,6 +301,9 @@ def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, 
     states = (df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
               if not df.empty else {})
     counts = arm_summary(complete_runs(df)) if not df.empty else pd.DataFrame()
+    bounds = forces.bound_table(forces.read_forces(results, PROFILE),
+                                per_run(complete_runs(df)) if not df.empty else pd.DataFrame(
+                                    columns=["env", "algo", "seed", "final_return"]))
     kinds = table["verdict"].str.split(" \\(").str[0].str.replace("undecided: ", "", regex=False) if not table.empty else []
     verdicts = pd.Series(kinds).value_counts().to_dict() if len(kinds) else {}
     text = [BEGIN, "", f"Made by `{command}` from {results} (profile `{PROFILE}`) and {bench_path}. "
@@ -313,7 +316,14 @@ def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, 
             markdown(table) if not table.empty else "(no claim could be computed: no runs)", "",
             "Complete runs per task and arm, with their mean final return, the k their target ended at "
             "and the largest policy std they logged (a single run's number is a curve, not evidence):", "",
-            markdown(counts) if not counts.empty else "(none)", "", END]
+            markdown(counts) if not counts.empty else "(none)", "",
+            f"Where the policy's means sit, per complete run with a {forces.FILE} (the paper's clipped "
+            "Normal only; `record_std_forces` writes one at every checkpoint, `mave std-forces` at one): "
+            "the action whose mean is at a bound (|tanh| > 0.99) at the largest share of the buffer "
+            "states it sampled (2,000 by default) at the last checkpoint read, the share of all state-action means at a bound there, "
+            f"and at how many checkpoints one action's mean is at a bound at {forces.PINNED:.0%} of "
+            "states or more:", "",
+            markdown(bounds) if not bounds.empty else "(none)", "", END]
     return "\n".join(text), table
 
 

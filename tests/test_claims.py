@@ -84,3 +84,41 @@ def test_evidence_figures_draw_its_own_arms(tmp_path):
     _, written = render_all(tmp_path, tmp_path / "figs")
     names = {p.name for p in written}
     assert {"figure2.png", "probes.png", "figure4.png", "mechanism.png", "stats.md"} <= names
+
+
+def write_forces(folder, rows):
+    """A std_forces.csv of (step, dim, mean_saturated) rows; the other columns are filler."""
+    from analysis.forces import COLUMNS
+    lines = [",".join(COLUMNS)] + [f"{dim},2000,{share},0.5,0.4,0.1,-0.1,0.2,0.1,{step}" for step, dim, share in rows]
+    (folder / "std_forces.csv").write_text("\n".join(lines) + "\n")
+
+
+def test_bound_table_reads_each_complete_runs_std_forces(tmp_path):
+    """Per run: the most-bound action at the last checkpoint, all means' share there, and the
+    checkpoints where one action is pinned at every state; a running run's file is not read, a file
+    with other columns is named."""
+    import pytest
+    from analysis import forces
+    from analysis.load import complete_runs, load_runs
+    from mave.std_forces import STD_COLUMNS
+    assert forces.COLUMNS == STD_COLUMNS  # the writer's columns
+    pinned = write_run(tmp_path, "mave-lin", "Hopper-v5", 0, STEPS, [200.0] * 10, profile="evidence").parent
+    write_forces(pinned, [(10006, "0", 0.3), (10006, "1", 1.0), (10006, "all", 0.65),
+                          (20025, "0", 0.4), (20025, "1", 0.995), (20025, "all", 0.7)])
+    free = write_run(tmp_path, "sac", "Hopper-v5", 0, STEPS, [900.0] * 10, profile="evidence").parent
+    write_forces(free, [(90203, "0", 0.2), (90203, "1", 0.57), (90203, "all", 0.33)])
+    running = write_run(tmp_path, "brac", "Hopper-v5", 0, STEPS, [500.0] * 10, profile="evidence", done=False).parent
+    write_forces(running, [(50000, "0", 1.0), (50000, "all", 1.0)])
+    table = forces.bound_table(forces.read_forces(tmp_path, "evidence"),
+                               claims.per_run(complete_runs(load_runs(tmp_path, "evidence"))))
+    rows = {r["algo"]: r for r in table.to_dict("records")}
+    assert set(rows) == {"mave-lin", "sac"}  # brac is still running
+    assert rows["mave-lin"]["checkpoints"] == "2 (10k-20k)"
+    assert rows["mave-lin"]["most-bound action, last checkpoint"] == "1: 100%"  # 0.995 rounds to 100%
+    assert rows["mave-lin"]["all means at a bound, last"] == "70%"
+    assert rows["mave-lin"]["checkpoints with one action pinned"] == "2 of 2"
+    assert rows["mave-lin"]["final return"] == "200"
+    assert rows["sac"]["checkpoints"] == "1 (90k)" and rows["sac"]["checkpoints with one action pinned"] == "0 of 1"
+    (free / "std_forces.csv").write_text("dim,share\n0,1.0\n")
+    with pytest.raises(ValueError, match="sac/Hopper-v5/seed_0/std_forces.csv: columns"):
+        forces.read_forces(tmp_path, "evidence")

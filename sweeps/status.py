@@ -74,8 +74,21 @@ def with_missing(runs: list[RunState], expected: list[tuple[str, str, int, int]]
                    if (a, e, s) not in have]
 
 
+def measured_walls(runs: list[RunState]) -> dict[tuple[str, str, int], float]:
+    """(algo, env, total steps) -> mean wall time of its complete runs: what one more such run
+    costs here, evaluation and a neighbour included, which a bench rate taken early in a run and
+    alone leaves out (mbpo's model fits grow with its buffer)."""
+    walls: dict[tuple[str, str, int], list[float]] = {}
+    for r in runs:
+        if r.state == "complete" and r.wall_s > 0 and r.total:
+            walls.setdefault((r.algo, r.env, r.total), []).append(r.wall_s)
+    return {k: sum(v) / len(v) for k, v in walls.items()}
+
+
 def table(runs: list[RunState], rates: dict | None = None, configs: dict | None = None) -> str:
-    """One row per (algorithm, task), then a total line in core-hours spent and left."""
+    """One row per (algorithm, task), then a total line in core-hours spent and left: a missing
+    run left at its arm's complete runs' mean wall time where there are some, else at the bench's
+    rate; a partial or failed one at its own last rate."""
     from .cost import core_seconds, rate_for
 
     groups: dict[tuple[str, str], list[RunState]] = {}
@@ -85,7 +98,8 @@ def table(runs: list[RunState], rates: dict | None = None, configs: dict | None 
     we = max([16, *(len(e) + 1 for _, e in groups)])
     lines = [f"{'algorithm':<{wa}} {'task':<{we}} {'complete':>8} {'partial':>8} {'failed':>7} {'missing':>8}  details"]
     spent = left = 0.0
-    unknown = 0
+    unknown = by_runs = 0
+    walls = measured_walls(runs)
     for (algo, env), group in sorted(groups.items()):
         count = {s: sum(r.state == s for r in group) for s in ("complete", "partial", "failed", "missing")}
         details = [f"seed {r.seed} at {r.step if r.step is not None else '?'}/{r.total or '?'}"
@@ -99,6 +113,9 @@ def table(runs: list[RunState], rates: dict | None = None, configs: dict | None 
                 continue
             if r.state in ("partial", "failed") and r.sps and r.total and r.step is not None:
                 left += (r.total - r.step) / r.sps
+            elif r.state == "missing" and (r.algo, r.env, r.total) in walls:
+                left += walls[(r.algo, r.env, r.total)]
+                by_runs += 1
             elif configs is not None and rates is not None and (r.algo, r.env, r.seed) in configs:
                 cfg = configs[(r.algo, r.env, r.seed)]
                 sps, _ = rate_for(cfg, rates)
@@ -109,6 +126,8 @@ def table(runs: list[RunState], rates: dict | None = None, configs: dict | None 
             else:
                 unknown += 1
     total = f"total: {len(runs)} runs, {spent / 3600:.2f} core-hours spent, {left / 3600:.2f} core-hours left"
+    if by_runs:
+        total += f" ({by_runs} missing runs at their arm's complete runs' mean wall time)"
     if unknown:
         total += f" (not counting {unknown} runs with no rate to go by)"
     lines.append(total)

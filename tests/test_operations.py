@@ -58,9 +58,14 @@ def test_status_prints_each_state(tmp_path):
     row = next(line for line in text.splitlines() if line.startswith("sac"))
     assert row.split()[2:6] == ["1", "1", "1", "1"]
     assert "seed 1 at 400/600" in row and "seed 2 failed: DivergedError: non-finite critic_loss" in row
-    # spent: 2 h + 1 h; left: the partial run's 200 steps at 0.1 steps/s, the failed one's 400 at 100
+    # spent: 2 h + 1 h; left: the partial run's 200 steps at 0.1 steps/s, the failed one's 400 at
+    # 100, and the missing one at the complete run's 2 h (not at a rate: none is given here)
     total = text.splitlines()[-1]
-    assert "4 runs, 3.00 core-hours spent, 0.56 core-hours left" in total and "not counting 1" in total
+    assert "4 runs, 3.00 core-hours spent, 2.56 core-hours left (1 missing runs at their arm's" in total
+    assert "not counting" not in total
+    # without a complete run of its arm a missing run has nothing to go by
+    text = table([r for r in runs if r.state != "complete"])
+    assert "0.56 core-hours left" in text.splitlines()[-1] and "not counting 1" in text.splitlines()[-1]
 
 
 def test_status_columns_line_up_past_a_long_algorithm_name():

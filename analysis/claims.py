@@ -242,9 +242,8 @@ def cost_claim(claim: Claim, bench: dict | None) -> list[dict]:
     return out
 
 
-def claims_table(df: pd.DataFrame, bench: dict | None) -> pd.DataFrame:
-    """Every claim on every task with runs; complete runs only."""
-    runs = per_run(complete_runs(df)) if not df.empty else per_run(df)
+def claims_table(runs: pd.DataFrame, bench: dict | None) -> pd.DataFrame:
+    """Every claim on every task with runs; `runs` is per_run of the complete runs."""
     rows = []
     tasks = sorted(runs["env"].unique()) if not runs.empty else []
     for env in tasks:
@@ -279,12 +278,12 @@ def claims_table(df: pd.DataFrame, bench: dict | None) -> pd.DataFrame:
     return table.sort_values("_order", kind="stable").drop(columns="_order").reset_index(drop=True)
 
 
-def arm_summary(complete: pd.DataFrame) -> pd.DataFrame:
+def arm_summary(runs: pd.DataFrame) -> pd.DataFrame:
     """Per task and arm: complete runs, their mean final return, their mean k at the last
     evaluation (`mave`'s literal k is near 0 at this budget), and the mean over runs of the
     largest policy std a run logged (a std that runs away leaves nearly every action clipped);
-    blank for an arm without k or std."""
-    out = per_run(complete).groupby(["env", "algo"]).agg(**{"complete runs": ("seed", "nunique"),
+    blank for an arm without k or std. `runs` is per_run of the complete runs."""
+    out = runs.groupby(["env", "algo"]).agg(**{"complete runs": ("seed", "nunique"),
                                                "mean final return": ("final_return", "mean"),
                                                "k at the end": ("k_end", "mean"),
                                                "largest policy std": ("std_max", "mean")}).reset_index()
@@ -297,13 +296,12 @@ def arm_summary(complete: pd.DataFrame) -> pd.DataFrame:
 def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, pd.DataFrame]:
     df = load_runs(results, PROFILE, strict=True)
     bench = json.loads(Path(bench_path).read_text()) if bench_path and Path(bench_path).exists() else None
-    table = claims_table(df, bench)
+    runs = per_run(complete_runs(df))  # once: the claims, the arm summary and the bound table share it
+    table = claims_table(runs, bench)
     states = (df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
               if not df.empty else {})
-    counts = arm_summary(complete_runs(df)) if not df.empty else pd.DataFrame()
-    bounds = forces.bound_table(forces.read_forces(results, PROFILE),
-                                per_run(complete_runs(df)) if not df.empty else pd.DataFrame(
-                                    columns=["env", "algo", "seed", "final_return"]))
+    counts = arm_summary(runs) if not runs.empty else pd.DataFrame()
+    bounds = forces.bound_table(forces.read_forces(results, PROFILE), runs)
     kinds = table["verdict"].str.split(" \\(").str[0].str.replace("undecided: ", "", regex=False) if not table.empty else []
     verdicts = pd.Series(kinds).value_counts().to_dict() if len(kinds) else {}
     text = [BEGIN, "", f"Made by `{command}` from {results} (profile `{PROFILE}`) and {bench_path}. "

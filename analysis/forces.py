@@ -48,13 +48,14 @@ def bound_table(forces: pd.DataFrame, finals: pd.DataFrame) -> pd.DataFrame:
     for (env, algo, seed), run in forces.groupby(["env", "algo", "seed"], sort=True):
         dims = run[run["dim"] != "all"]
         top = dims.groupby("step")["mean_saturated"].max()  # per checkpoint, the most-bound action
-        last = dims[dims["step"] == top.index.max()]
+        end = top.index.max()
+        last = dims[dims["step"] == end]
         worst = last.loc[last["mean_saturated"].idxmax()]
-        everything = run[(run["dim"] == "all") & (run["step"] == top.index.max())]["mean_saturated"]
+        everything = run[(run["dim"] == "all") & (run["step"] == end)]["mean_saturated"]
         final = finals[(finals["env"] == env) & (finals["algo"] == algo) & (finals["seed"] == seed)]["final_return"]
         rows.append({"env": env, "algo": algo, "seed": int(seed),
                      "final return": f"{final.iloc[0]:,.0f}" if len(final) else "",
-                     "checkpoints": f"{len(top)} ({span(top.index.min(), top.index.max())})",
+                     "checkpoints": f"{len(top)} ({span(top.index.min(), end)})",
                      "most-bound action, last checkpoint": f"{worst['dim']}: {worst['mean_saturated']:.0%}",
                      "all means at a bound, last": f"{everything.iloc[0]:.0%}" if len(everything) else "",
                      "checkpoints with one action pinned": f"{int((top >= PINNED).sum())} of {len(top)}"})

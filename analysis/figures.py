@@ -267,7 +267,7 @@ def mechanism(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1,
                   ("model_state_mse", "model state MSE\n(per element)", True),
                   ("model_reward_mse", "model reward MSE", True),
                   ("k", "k", False),
-                  ("policy_std", "policy std (mean)", False)]
+                  ("policy_std", "policy std (mean)", True)]  # a std spans 0.01-50 here; mean - sd would go below 0
     tasks = panel_tasks(df, algos, profile) or TASKS[:1]
     fig, axes = plt.subplots(len(quantities), len(tasks), figsize=(3.6 * len(tasks) + 0.6, 2.6 * len(quantities)),
                              squeeze=False)

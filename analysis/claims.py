@@ -113,6 +113,16 @@ def verdict(claim: Claim, direction: int, lo: float, hi: float) -> str:
     return "undecided at this budget" if claim.late else "not reproduced"
 
 
+def decided_by(claim: Claim, result: str) -> str:
+    """The budget that decides a row: this one where the test decided it, the paper's where a claim
+    about late training is left open."""
+    if not claim.late:
+        return "this budget"
+    if result in ("reproduced", "contradicted"):
+        return "this budget (the paper's curves run 1M-3M steps)"
+    return PAPER_BUDGET
+
+
 def too_few(**counts: int) -> str | None:
     low = {name: n for name, n in counts.items() if n < MIN_RUNS}
     if not low:
@@ -145,15 +155,15 @@ def compare(claim: Claim, runs: pd.DataFrame, env: str, first: str, second: str,
     """Arm `first` against arm `second` on final return and AUC; the verdict from the final return."""
     x, y = values(runs, first, env, "final_return"), values(runs, second, env, "final_return")
     budget = budget_words(runs[runs["env"] == env])
-    decides = PAPER_BUDGET if claim.late else "this budget"
     short = too_few(**{first: len(x), second: len(y)})
     if short:
-        return row(claim, env, f"{first} - {second}", f"{len(x)} / {len(y)}", budget, "", "", short, decides, **words)
+        return row(claim, env, f"{first} - {second}", f"{len(x)} / {len(y)}", budget, "", "", short,
+                   decided_by(claim, short), **words)
     final, auc = interval(x, y), interval(values(runs, first, env, "auc"), values(runs, second, env, "auc"))
     lo, hi = stats.welch_ci(x, y)
-    head = f"{x.mean():.0f} vs {y.mean():.0f}: "
+    head, result = f"{x.mean():.0f} vs {y.mean():.0f}: ", verdict(claim, direction, lo, hi)
     return row(claim, env, f"{first} - {second}", f"{len(x)} / {len(y)}", budget, head + fmt(*final), fmt(*auc),
-               verdict(claim, direction, lo, hi), decides, named_interval("Welch", lo, hi), **words)
+               result, decided_by(claim, result), named_interval("Welch", lo, hi), **words)
 
 
 def spread(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> dict:
@@ -167,9 +177,10 @@ def spread(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> dict:
     sd_diff = lambda s: s[0].std(-1, ddof=1) - s[1].std(-1, ddof=1)  # noqa: E731
     final = interval(x, y, sd_diff)
     lo, hi = stats.spread_ci(x, y)
+    result = verdict(claim, -1, lo, hi)
     return row(claim, env, f"sd {a} - sd {b}", f"{len(x)} / {len(y)}", budget,
                f"sd {x.std(ddof=1):.0f} vs {y.std(ddof=1):.0f}: " + fmt(*final), "",
-               verdict(claim, -1, lo, hi), PAPER_BUDGET, named_interval("Brown-Forsythe", lo, hi), b=b)
+               result, decided_by(claim, result), named_interval("Brown-Forsythe", lo, hi), b=b)
 
 
 def level(claim: Claim, runs: pd.DataFrame, env: str, algo: str, target: float) -> dict:
@@ -200,7 +211,7 @@ def offline_keep(claim: Claim, runs: pd.DataFrame, env: str, algo: str) -> dict:
     result = ("reproduced" if lo > margin else "contradicted" if hi < margin else "undecided at this budget")
     return row(claim, env, f"{algo}: final - at T1", str(len(here)), budget,
                f"{here['at_t1'].mean():.0f} -> {here['final_return'].mean():.0f}: " + fmt(*interval(change)), "",
-               result, PAPER_BUDGET, named_interval("Student", lo, hi) + f"; kept if the low end > {margin:.0f}")
+               result, decided_by(claim, result), named_interval("Student", lo, hi) + f"; kept if the low end > {margin:.0f}")
 
 
 def q_bias_claim(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> dict:

@@ -47,6 +47,9 @@ def test_claims_table_verdicts(tmp_path):
     doc.write_text("# head\n\nreading by hand\n\n" + claims.BEGIN + "\nold\n" + claims.END + "\n\ntail\n")
     table = claims.write(tmp_path, doc, bench)
     assert find(table, "1.", "mave-lin - sac")["verdict"] == "reproduced"  # 1010 against 520
+    # decided here, at 100k steps; a late-training claim left open would need the paper's budget
+    assert find(table, "1.", "mave-lin - sac")["decided by"].startswith("this budget")
+    assert find(table, "2.", "sd mave-lin - sd sac")["decided by"] == claims.PAPER_BUDGET
     assert find(table, "4.", "td3 - mave-lin")["verdict"] == "contradicted"  # TD3 is the best here
     assert find(table, "1.", "mave-lin - brac")["verdict"].startswith("undecided: too few runs (brac 2")
     assert find(table, "1.", "mave-lin - mbpo")["verdict"].startswith("undecided: too few runs (mbpo 0")

@@ -99,7 +99,7 @@ fidelity: install
 	-@$(VENV)/bin/mave terminals $$(ls -d "$(RESULTS)"/fidelity/*/fidelity/mave-lin/*/seed_* 2>/dev/null) >/dev/null
 	@$(PY) -m analysis.fidelity --results "$(RESULTS)/fidelity" --figures "$(FIGURES)/fidelity" --biased docs/fidelity-biased
 
-# the evidence (issue 21, sweeps/grids/evidence.yaml, about 20 h of 2 cores by make plan; measured: about 40 core-hours): train what is missing into
+# the evidence (issue 21, sweeps/grids/evidence.yaml, make plan: 39 core-hours; docs/CLAIMS.md: what it took): train what is missing into
 # RESULTS, copy every finished run into docs/evidence (never a checkpoint), redraw its figures and claims
 EVIDENCE ?= docs/evidence
 evidence: install

@@ -173,7 +173,8 @@ def spread(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> dict:
     budget = budget_words(runs[runs["env"] == env])
     short = too_few(**{a: len(x), b: len(y)})
     if short:
-        return row(claim, env, f"sd {a} - sd {b}", f"{len(x)} / {len(y)}", budget, "", "", short, PAPER_BUDGET, b=b)
+        return row(claim, env, f"sd {a} - sd {b}", f"{len(x)} / {len(y)}", budget, "", "", short,
+                   decided_by(claim, short), b=b)
     sd_diff = lambda s: s[0].std(-1, ddof=1) - s[1].std(-1, ddof=1)  # noqa: E731
     final = interval(x, y, sd_diff)
     lo, hi = stats.spread_ci(x, y)
@@ -204,7 +205,8 @@ def offline_keep(claim: Claim, runs: pd.DataFrame, env: str, algo: str) -> dict:
     budget = budget_words(runs[runs["env"] == env])
     short = too_few(**{algo: len(here)})
     if short:
-        return row(claim, env, f"{algo}: final - at T1", str(len(here)), budget, "", "", short, PAPER_BUDGET)
+        return row(claim, env, f"{algo}: final - at T1", str(len(here)), budget, "", "", short,
+                   decided_by(claim, short))
     change = (here["final_return"] - here["at_t1"]).to_numpy(float)
     margin = -OFFLINE_TOLERANCE * here["at_t1"].mean()
     lo, hi = stats.t_ci(change)

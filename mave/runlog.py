@@ -110,18 +110,24 @@ def versions_changed(run_dir: Path) -> str:
     """"mujoco 4.0.1 -> 4.1.0, ..." where this process's package versions differ from those the
     run's config.json recorded at its start (a resume in a rebuilt venv), else ""."""
     try:
-        started = json.loads((Path(run_dir) / "config.json").read_text()).get("versions") or {}
+        started = (read_meta(run_dir) or {}).get("versions") or {}
     except (OSError, ValueError):
         return ""
     now = package_versions()
     return ", ".join(f"{k} {v} -> {now.get(k)}" for k, v in sorted(started.items()) if now.get(k) != v)
 
 
-def read_config(run_dir: Path) -> dict | None:
+def read_meta(run_dir: Path) -> dict | None:
+    """The whole of a run's config.json (its config, versions and start), or None without one."""
     path = Path(run_dir) / "config.json"
     if not path.exists():
         return None
-    return json.loads(path.read_text())["config"]
+    return json.loads(path.read_text())
+
+
+def read_config(run_dir: Path) -> dict | None:
+    meta = read_meta(run_dir)
+    return None if meta is None else meta["config"]
 
 
 def write_heartbeat(run_dir: Path, step: int, total_steps: int, phase: str, sps: float | None,

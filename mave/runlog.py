@@ -126,6 +126,7 @@ def read_meta(run_dir: Path) -> dict | None:
 
 
 def read_config(run_dir: Path) -> dict | None:
+    """A run's resolved config from its config.json, or None without one."""
     meta = read_meta(run_dir)
     return None if meta is None else meta["config"]
 

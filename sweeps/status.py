@@ -42,7 +42,7 @@ def read_run(folder: Path, algo: str, env: str, seed: int) -> RunState:
         step, wall = last_row_step(folder)
     total = beat.get("total_steps")
     if total is None:
-        cfg = runlog.read_config(folder) if (folder / "config.json").exists() else None
+        cfg = runlog.read_config(folder)  # None without a config.json
         total = cfg.get("total_steps") if cfg else None
     run = RunState(algo, env, seed, "partial", step, total, wall_s=wall, sps=beat.get("sps"))
     if runlog.is_done(folder):

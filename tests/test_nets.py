@@ -38,7 +38,7 @@ def test_frozen_critic_gives_the_full_input_gradient_at_the_action(obs, act):
     (grad_a,) = torch.autograd.grad(q.min(0).values.sum(), a)
     (grad_x,) = torch.autograd.grad(q_full.min(0).values.sum(), x)
     # the same sums in another order (a sliced weight's kernel): equal to float32 rounding, which
-    # differs bitwise by CPU (AVX2 against AVX-512); a wrong column or member is off by 1e-2
+    # differs bitwise by CPU (AVX2 against AVX-512); a wrong column or member is off by about 0.09
     assert grad_a.abs().max() > 1e-3
     torch.testing.assert_close(grad_a, grad_x[:, obs:], rtol=1e-5, atol=1e-7)
     q = critic(s, a, frozen=True)

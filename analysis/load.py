@@ -158,17 +158,20 @@ def run_config(folder: Path) -> dict:
 
 
 def version_counts(results: Path) -> dict[str, dict[str, int]]:
-    """Per package, how many runs' config.json recorded each version (runlog.write_config): those of
-    the machine that trained each run, which a record trained over several sessions may mix."""
-    counts: dict[str, Counter] = {}
+    """Per package (and "cpu"), how many runs' config.json recorded each version (runlog.write_config):
+    those of the machine that trained each run, which a record trained over several sessions may
+    mix. A run that recorded no version of a package some other run did counts as "not recorded"."""
+    recorded = []
     for path in sorted(Path(results).rglob("config.json")):
         try:
-            versions = json.loads(path.read_text()).get("versions") or {}
+            recorded.append(json.loads(path.read_text()).get("versions") or {})
         except (OSError, ValueError):
             continue
-        for package, version in versions.items():
-            if version:
-                counts.setdefault(package, Counter())[str(version)] += 1
+    packages = {package for versions in recorded for package, version in versions.items() if version}
+    counts: dict[str, Counter] = {package: Counter() for package in packages}
+    for versions in recorded:
+        for package in packages:
+            counts[package][str(versions.get(package) or "not recorded")] += 1
     return {package: dict(found) for package, found in counts.items()}
 
 

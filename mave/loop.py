@@ -113,8 +113,8 @@ class Trainer:
             self.restore(self.resume_state)
             self.resume_state = None
             changed = runlog.versions_changed(self.run_dir)
-            if changed:  # config.json keeps the start's versions; the run's log says what changed
-                print(f"warning: {self.run_dir} resumes under other package versions than it started "
+            if changed:  # config.json keeps the start's versions and CPU; the run's log says what changed
+                print(f"warning: {self.run_dir} resumes under other versions than it started "
                       f"with: {changed}", file=sys.stderr, flush=True)
         else:
             runlog.write_config(self.run_dir, cfg.to_dict())

@@ -53,9 +53,23 @@ def write_table(path: Path, columns: list[str], rows: list[dict]) -> None:
     atomic_write(path, "\n".join(lines) + "\n")
 
 
+def cpu_words() -> str:
+    """"AMD EPYC (AVX2)": the CPU and the instruction set torch's kernels use, which moves a run's
+    float32 digits (a run repeats exactly on one kind of CPU only)."""
+    import torch
+    model = platform.processor() or platform.machine()
+    with contextlib.suppress(OSError):
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    return f"{model} ({torch.backends.cpu.get_cpu_capability()})"
+
+
 def package_versions() -> dict:
+    """What a run's numbers depend on besides its config: python, the packages and the CPU."""
     from importlib.metadata import PackageNotFoundError, version
-    out = {"python": platform.python_version()}
+    out = {"python": platform.python_version(), "cpu": cpu_words()}
     for name in ("torch", "numpy", "gymnasium", "mujoco", "stable-baselines3"):
         try:
             out[name] = version(name)
@@ -107,7 +121,7 @@ def write_config(run_dir: Path, config: dict) -> None:
 
 
 def versions_changed(run_dir: Path) -> str:
-    """"mujoco 4.0.1 -> 4.1.0, ..." where this process's package versions differ from those the
+    """"mujoco 4.0.1 -> 4.1.0, ..." where this process's versions (or CPU) differ from those the
     run's config.json recorded at its start (a resume in a rebuilt venv), else ""."""
     try:
         started = (read_meta(run_dir) or {}).get("versions") or {}

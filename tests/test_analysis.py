@@ -518,3 +518,8 @@ def test_versions_words_counts_each_version_a_record_mixes(tmp_path):
     assert version_counts(tmp_path) == {"mujoco": {"4.0.1": 1, "4.1.0": 2}, "torch": {"2.13.0": 3}}
     assert versions_words(tmp_path) == "mujoco 4.0.1 (1 runs) and 4.1.0 (2 runs), torch 2.13.0"
     assert versions_words(tmp_path / "none") == "not recorded"
+    # a key the later runs record (the CPU) and the earlier ones did not is counted, not dropped
+    (tmp_path / "p" / "sac" / "Hopper-v5" / "seed_2" / "config.json").write_text(
+        json.dumps({"versions": {"mujoco": "4.1.0", "torch": "2.13.0", "cpu": "AMD EPYC (AVX2)"}}))
+    assert version_counts(tmp_path)["cpu"] == {"not recorded": 2, "AMD EPYC (AVX2)": 1}
+    assert versions_words(tmp_path).startswith("cpu AMD EPYC (AVX2) (1 runs) and not recorded (2 runs), ")

@@ -1,6 +1,7 @@
 """Whole runs at the smoke profile: the files of DESIGN 4, the off-line phase, resume."""
 import csv
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -33,6 +34,7 @@ def test_mave_smoke_run_writes_the_contract(tmp_path):
     meta = json.loads((folder / "config.json").read_text())
     assert meta["config"]["algo"] == "mave" and meta["config"]["hidden"] == 64
     assert meta["versions"]["torch"]
+    assert re.fullmatch(r".+ \((DEFAULT|AVX2|AVX512|VSX|ZVECTOR|SVE\d*)\)", meta["versions"]["cpu"])
     # a finished run is not trained again
     mtime = (folder / "eval.csv").stat().st_mtime_ns
     run_one("mave", "Hopper-v5", 0, "smoke", None, [], tmp_path)
@@ -315,17 +317,18 @@ def test_the_installed_simulator_is_the_pinned_one():
 
 
 def test_a_resume_under_other_package_versions_says_so(tmp_path, monkeypatch, capsys):
-    """config.json keeps the versions of a run's first start; a resume in a venv with another
-    simulator release writes one warning naming what changed (and none when nothing did)."""
+    """config.json keeps the versions and CPU of a run's first start; a resume in a venv with another
+    simulator release, or on another kind of CPU, writes one warning naming what changed (and none
+    when nothing did)."""
     sets = ["eval_interval=100", "checkpoint_every=200"]
     cut = cut_after_sixth_evaluation(monkeypatch, "sac", sets, tmp_path)
     meta = json.loads((cut / "config.json").read_text())
-    real = meta["versions"]["mujoco"]
-    meta["versions"]["mujoco"] = "0.0.1"
+    real, real_cpu = meta["versions"]["mujoco"], meta["versions"]["cpu"]
+    meta["versions"]["mujoco"], meta["versions"]["cpu"] = "0.0.1", "Other CPU (SVE)"
     (cut / "config.json").write_text(json.dumps(meta))
     capsys.readouterr()
     run_one("sac", "Hopper-v5", 0, "smoke", None, sets, tmp_path)
-    warning = [line for line in capsys.readouterr().err.splitlines() if "other package versions" in line]
-    assert warning == [f"warning: {cut} resumes under other package versions than it started with: "
-                       f"mujoco 0.0.1 -> {real}"]
+    warning = [line for line in capsys.readouterr().err.splitlines() if "other versions" in line]
+    assert warning == [f"warning: {cut} resumes under other versions than it started with: "
+                       f"cpu Other CPU (SVE) -> {real_cpu}, mujoco 0.0.1 -> {real}"]
     assert json.loads((cut / "config.json").read_text())["versions"]["mujoco"] == "0.0.1"  # kept as started

@@ -150,23 +150,25 @@ def complete_runs(df: pd.DataFrame) -> pd.DataFrame:
     return df[df["status"] == "complete"] if "status" in df else df
 
 
-def run_config(folder: Path) -> dict:
+def run_meta(folder: Path) -> dict | None:
+    """A run's config.json (runlog.write_config) as a dict, or None where it is missing or unreadable."""
     try:
-        return json.loads((folder / "config.json").read_text())["config"]
-    except (OSError, ValueError, KeyError, TypeError):
-        return {}
+        meta = json.loads((folder / "config.json").read_text())
+    except (OSError, ValueError):
+        return None
+    return meta if isinstance(meta, dict) else None
+
+
+def run_config(folder: Path) -> dict:
+    return (run_meta(folder) or {}).get("config") or {}
 
 
 def version_counts(results: Path) -> dict[str, dict[str, int]]:
     """Per package (and "cpu"), how many runs' config.json recorded each version (runlog.write_config):
     those of the machine that trained each run, which a record trained over several sessions may
     mix. A run that recorded no version of a package some other run did counts as "not recorded"."""
-    recorded = []
-    for path in sorted(Path(results).rglob("config.json")):
-        try:
-            recorded.append(json.loads(path.read_text()).get("versions") or {})
-        except (OSError, ValueError):
-            continue
+    metas = [run_meta(path.parent) for path in sorted(Path(results).rglob("config.json"))]
+    recorded = [meta.get("versions") or {} for meta in metas if meta is not None]
     packages = {package for versions in recorded for package, version in versions.items() if version}
     counts: dict[str, Counter] = {package: Counter() for package in packages}
     for versions in recorded:

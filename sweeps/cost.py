@@ -22,13 +22,17 @@ AGENT_COST_KEYS = {"mave": ("transition_sample",),
                             "mbpo_model_obs_dims", "mbpo_patience")}
 
 
-def recorded_rates(path: Path | None = None) -> dict[tuple[str, str], float]:
-    """(agent, env) -> steps/s, from a bench record; empty when there is none."""
+def read_record(path: Path | None = None) -> dict:
+    """A bench record's contents; empty when there is none or it does not parse."""
     try:
-        record = json.loads(Path(path or BENCH).read_text())
+        return json.loads(Path(path or BENCH).read_text())
     except (OSError, ValueError):
         return {}
-    return rates_of(record)
+
+
+def recorded_rates(path: Path | None = None) -> dict[tuple[str, str], float]:
+    """(agent, env) -> steps/s, from a bench record; empty when there is none."""
+    return rates_of(read_record(path))
 
 
 def rates_of(record: dict) -> dict[tuple[str, str], float]:
@@ -57,10 +61,7 @@ def with_model_fits(rates: dict, record: dict) -> dict:
 
 def model_fit_note(path: Path | None = None) -> str:
     """What the plan's mbpo rows rest on: the bench's rate with the fits at their cap, or without."""
-    try:
-        fits = json.loads(Path(path or BENCH).read_text()).get("mbpo_fit", [])
-    except (OSError, ValueError):
-        fits = []
+    fits = read_record(path).get("mbpo_fit", [])
     if fits:
         return ("mbpo: the bench's steps/s with its model fits at their cap added on " +
                 ", ".join(sorted(f["env"] for f in fits)) + " (make bench-plan), an upper bound early in a run")

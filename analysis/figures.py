@@ -216,11 +216,18 @@ def band_words(df: pd.DataFrame, smooth: int) -> str:
     return words + (f"; moving average over {smooth} evaluations per seed" if smooth > 1 else "")
 
 
+def panel_size(tasks: list[str]) -> tuple[float, float]:
+    """A return panel's (width, height) in inches: 3.6 square in a row of three or more, larger with
+    one or two tasks, so a single task's curves are not drawn smaller than the legend below them."""
+    return (3.6, 3.6) if len(tasks) >= 3 else (7.2 / len(tasks), 4.8)
+
+
 def return_figure(df: pd.DataFrame, algos: list[str], title: str, out: Path, name: str,
                   profile: str = "", smooth: int = 1) -> list[Path]:
     """Average return against time step per task, in one row of panels with a shared legend."""
     tasks = panel_tasks(df, algos, profile) or TASKS[:1]
-    fig, axes = plt.subplots(1, len(tasks), figsize=(3.6 * len(tasks) + 0.6, 3.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(tasks), figsize=(panel_size(tasks)[0] * len(tasks) + 0.6, panel_size(tasks)[1]),
+                             squeeze=False)
     handles = []
     for i, (ax, env) in enumerate(zip(axes[0], tasks)):
         handles += draw_panel(ax, df, env, algos, smooth=smooth)
@@ -269,7 +276,8 @@ def mechanism(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1,
                   ("k", "k", False),
                   ("policy_std", "policy std (mean)", True)]  # a std spans 0.01-50 here; mean - sd would go below 0
     tasks = panel_tasks(df, algos, profile) or TASKS[:1]
-    fig, axes = plt.subplots(len(quantities), len(tasks), figsize=(3.6 * len(tasks) + 0.6, 2.6 * len(quantities)),
+    fig, axes = plt.subplots(len(quantities), len(tasks), figsize=(panel_size(tasks)[0] * len(tasks) + 0.6,
+                                                                   2.6 * len(quantities)),
                              squeeze=False)
     handles = []
     for col, env in enumerate(tasks):

@@ -265,30 +265,37 @@ def cost_claim(claim: Claim, bench: dict | None) -> list[dict]:
     return out
 
 
-def claims_table(runs: pd.DataFrame, bench: dict | None) -> pd.DataFrame:
-    """Every claim on every task with runs; `runs` is per_run of the complete runs."""
+def claims_table(runs: pd.DataFrame, bench: dict | None,
+                 ran: set[tuple[str, str]] | None = None) -> pd.DataFrame:
+    """Every claim on every task with runs; `runs` is per_run of the complete runs. With `ran`, the
+    (algo, env) pairs with a run in the record, complete or not, a row appears only on a task where
+    each of its arms ran: a task the grid runs with a few arms (tier 3) gets their rows alone."""
     rows = []
     tasks = sorted(runs["env"].unique()) if not runs.empty else []
     for env in tasks:
+        found = []  # (the row's arms, the row)
         for b in BASELINES:
-            rows.append(compare(CLAIMS["1"], runs, env, "mave-lin", b, +1, b=b))
-            rows.append(compare(CLAIMS["1"], runs, env, "mave", b, +1, b=b))
+            found.append((("mave-lin", b), compare(CLAIMS["1"], runs, env, "mave-lin", b, +1, b=b)))
+            found.append((("mave", b), compare(CLAIMS["1"], runs, env, "mave", b, +1, b=b)))
         for b in BASELINES:
-            rows.append(spread(CLAIMS["2"], runs, env, "mave-lin", b))
+            found.append((("mave-lin", b), spread(CLAIMS["2"], runs, env, "mave-lin", b)))
         for b in ("mave-lin", "mave", "sac", "brac", "mbpo"):
-            rows.append(compare(CLAIMS["4"], runs, env, "td3", b, -1, b=b))
-        rows.append(offline_keep(CLAIMS["5"], runs, env, "mave-offline-mid"))
-        rows.append(offline_keep(CLAIMS["5"], runs, env, "sac-offline-mid"))
+            found.append((("td3", b), compare(CLAIMS["4"], runs, env, "td3", b, -1, b=b)))
+        for algo in ("mave-offline-mid", "sac-offline-mid"):
+            found.append(((algo,), offline_keep(CLAIMS["5"], runs, env, algo)))
         for suffix in ("r", "p", "q"):
-            rows.append(compare(CLAIMS["6"], runs, env, f"mave-lin-{suffix}", "mave-lin", -1,
-                                b=f"MAVE-{suffix.upper()} (mave-lin-{suffix})"))
-        rows.append(q_bias_claim(CLAIMS["7"], runs, env, "mave-lin", "sac"))
-        rows.append(q_bias_claim(CLAIMS["7"], runs, env, "mave-lin-squashed", "sac-squashed"))
-        rows.append(model_claim(CLAIMS["8"], runs, env, "mave-lin"))
+            found.append(((f"mave-lin-{suffix}", "mave-lin"),
+                          compare(CLAIMS["6"], runs, env, f"mave-lin-{suffix}", "mave-lin", -1,
+                                  b=f"MAVE-{suffix.upper()} (mave-lin-{suffix})")))
+        for a, b in (("mave-lin", "sac"), ("mave-lin-squashed", "sac-squashed")):
+            found.append(((a, b), q_bias_claim(CLAIMS["7"], runs, env, a, b)))
+        found.append((("mave-lin",), model_claim(CLAIMS["8"], runs, env, "mave-lin")))
         for probe, words in PROBES.items():
-            rows.append(compare(CLAIMS["H"], runs, env, probe, "mave-lin", +1, b=words))
-        rows.append(compare(CLAIMS["H"], runs, env, "mave-lin-squashed", "sac-squashed", +1,
-                            b="the squashed policy, against SAC under it"))
+            found.append(((probe, "mave-lin"), compare(CLAIMS["H"], runs, env, probe, "mave-lin", +1, b=words)))
+        found.append((("mave-lin-squashed", "sac-squashed"),
+                      compare(CLAIMS["H"], runs, env, "mave-lin-squashed", "sac-squashed", +1,
+                              b="the squashed policy, against SAC under it")))
+        rows += [r for arms, r in found if ran is None or all((a, env) in ran for a in arms)]
     for env, target in PAPER_NUMBERS.items():
         rows.append(level(CLAIMS["3"], runs, env, "mave-lin", target))
     rows.append(level(CLAIMS["5b"], runs, "Hopper-v5", "mave-offline-mid", 3500))
@@ -320,7 +327,8 @@ def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, 
     df = load_runs(results, PROFILE, strict=True)
     bench = json.loads(Path(bench_path).read_text()) if bench_path and Path(bench_path).exists() else None
     runs = per_run(complete_runs(df))  # once: the claims, the arm summary and the bound table share it
-    table = claims_table(runs, bench)
+    ran = set(zip(df["algo"], df["env"])) if not df.empty else set()
+    table = claims_table(runs, bench, ran)
     states = (df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
               if not df.empty else {})
     counts = arm_summary(runs) if not runs.empty else pd.DataFrame()
@@ -339,7 +347,8 @@ def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, 
             "absolute deviations from each arm's median; claim 5: Student's, on the paired change), which "
             "keep near 5% there. A level (claims 3, 5b) gets Student's 95% t interval of the mean; a "
             "model error (claim 8), its runs' range. "
-            f"Fewer than {MIN_RUNS} complete runs in an arm leave a row undecided. "
+            f"Fewer than {MIN_RUNS} complete runs in an arm leave a row undecided; a row appears only on a "
+            "task where each of its arms has a run in the record, complete or not. "
             f"{tested} rows have a test; no correction is made for their number, so where no arm differed "
             "about one in twenty of them would still be decided by chance.", "",
             f"Versions the runs recorded (config.json): {versions_words(results)}.", "",

@@ -80,6 +80,25 @@ def test_claims_table_verdicts(tmp_path):
     assert "| Hopper-v5 | mbpo |" not in text  # unfinished: not summarised
 
 
+def test_a_task_run_with_a_few_arms_gets_their_rows_alone(tmp_path):
+    """Tier 3 runs four arms on a second task: its rows are those of the arms it ran, not a row of
+    "too few runs (td3 0)" for every baseline the grid never meant to run there; an arm that ran
+    but is unfinished (mbpo on Hopper) keeps its row."""
+    record(tmp_path)
+    for seed in range(3):
+        for algo, final in (("mave-lin", 3000.0), ("sac", 2000.0)):
+            write_run(tmp_path, algo, "HalfCheetah-v5", seed, STEPS, [final + seed] * 10, profile="evidence",
+                      q_bias=[-1.0 - seed] * 10)
+    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None)
+    cheetah = table[table["task"] == "HalfCheetah-v5"]
+    assert find(table, "1.", "mave-lin - sac", "HalfCheetah-v5")["verdict"] == "reproduced"
+    assert find(table, "7.", "q_bias mave-lin - sac", "HalfCheetah-v5")["verdict"] == "not reproduced"  # equal
+    arms = set(cheetah["arms (complete runs)"].str.split(" \\(").str[0])
+    assert arms == {"mave-lin - sac", "sd mave-lin - sd sac", "q_bias mave-lin - sac", "mave-lin"}, arms
+    assert find(table, "1.", "mave-lin - mbpo")["verdict"].startswith("undecided: too few runs (mbpo 0")
+    assert len(table[table["task"] == "Hopper-v5"]) > 3 * len(cheetah)
+
+
 def test_claims_command_refuses_a_missing_record(tmp_path, capsys):
     import pytest
     doc = tmp_path / "CLAIMS.md"

@@ -30,8 +30,9 @@ CLUSTER_MEMORY ?= 64GB
 CLUSTER_WALLTIME ?= 48:00:00
 CLUSTER_QUEUE ?=
 CLUSTER_ACCOUNT ?=
-SWEEP_ARGS = --profile "$(PROFILE)" $(if $(SEEDS),--seeds "$(SEEDS)") $(if $(TASKS),--tasks "$(TASKS)") \
-	$(if $(ALGOS),--algos "$(ALGOS)") --jobs "$(JOBS)" --backend "$(BACKEND)" \
+# which runs of a grid: SEEDS, TASKS and ALGOS narrow it (sweeps, plan, status, evidence)
+SELECT_ARGS = $(if $(SEEDS),--seeds "$(SEEDS)") $(if $(TASKS),--tasks "$(TASKS)") $(if $(ALGOS),--algos "$(ALGOS)")
+SWEEP_ARGS = --profile "$(PROFILE)" $(SELECT_ARGS) --jobs "$(JOBS)" --backend "$(BACKEND)" \
 	$(if $(SCHEDULER),--scheduler "$(SCHEDULER)") $(foreach s,$(SET),--set "$(s)") \
 	$(if $(CLUSTER),--cluster "$(CLUSTER)" --cluster-jobs "$(CLUSTER_JOBS)" --cluster-cores "$(CLUSTER_CORES)" \
 		--cluster-memory "$(CLUSTER_MEMORY)" --cluster-walltime "$(CLUSTER_WALLTIME)" \
@@ -103,7 +104,8 @@ fidelity: install
 # RESULTS, copy every finished run into docs/evidence (never a checkpoint), redraw its figures and claims
 EVIDENCE ?= docs/evidence
 evidence: install
-	-@$(VENV)/bin/mave sweep evidence --profile evidence --jobs "$(JOBS)" --results "$(RESULTS)" --figures "$(FIGURES)/evidence"
+	-@$(VENV)/bin/mave sweep evidence --profile evidence $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)" \
+		--figures "$(FIGURES)/evidence"
 	@$(PY) -c "from analysis.load import copy_record; print(copy_record('$(RESULTS)', '$(EVIDENCE)', 'evidence', done_only=True), 'finished runs in $(EVIDENCE)')"
 	@$(PY) -m analysis --results "$(EVIDENCE)" --figures "$(FIGURES)/evidence" --profile evidence
 	@$(PY) -m analysis.claims --results "$(EVIDENCE)" --doc docs/CLAIMS.md --bench docs/BENCHMARKS.json
@@ -115,8 +117,7 @@ claims: install
 # what a sweep has done (every run folder of PROFILE; GRID=figure2 also counts its missing runs)
 GRID ?=
 status: install
-	@$(VENV)/bin/mave status --profile "$(PROFILE)" --results "$(RESULTS)" $(if $(GRID),--grid "$(GRID)") \
-		$(if $(SEEDS),--seeds "$(SEEDS)") $(if $(TASKS),--tasks "$(TASKS)") $(if $(ALGOS),--algos "$(ALGOS)")
+	@$(VENV)/bin/mave status --profile "$(PROFILE)" --results "$(RESULTS)" $(if $(GRID),--grid "$(GRID)") $(SELECT_ARGS)
 
 # what a sweep will cost before it runs (GRID defaults to figure2), from make bench's record
 plan: install

@@ -35,4 +35,4 @@ seeds_of:
   brac: 0-2
   sac-ref: 0-2
   mbpo: 0-2
-# Tier 3, once tiers 1 and 2 are in: TASKS=HalfCheetah-v5 SEEDS=0-2 ALGOS=sac,mave-lin,sac-squashed,mave-lin-squashed
+# Tier 3, once tiers 1 and 2 are in: make evidence TASKS=HalfCheetah-v5 SEEDS=0-2 ALGOS=sac,mave-lin,sac-squashed,mave-lin-squashed

@@ -471,12 +471,28 @@ def test_panel_layout_flags_unfinished_runs_and_draws_no_band_from_one_seed():
                        "status": ["complete"] * 3 + ["running"] * 2, "t1": np.nan})
     fig, ax = plt.subplots()
     handles = figures.draw_panel(ax, df, "Hopper-v5", ["sac"])
-    assert [label for _, label in handles] == ["SAC (n=2, 1 unfinished)"]
+    assert [label for _, label, _ in handles] == ["SAC (n=2, 1 unfinished)"]
     markers = [line for line in ax.get_lines() if line.get_marker() == "x"]
     assert len(markers) == 1 and list(markers[0].get_xdata()) == [500_000]  # where the unfinished run got to
     band = ax.collections[0].get_paths()[0].vertices
     assert band[:, 0].max() <= 500_000  # the last step has one seed: no band there
     assert [figures.step_label(x) for x in (0, 500, 20_000, 500_000, 1_000_000)] == ["0", "500", "20k", "0.5M", "1M"]
+    plt.close(fig)
+
+
+def test_the_shared_legend_gives_each_tasks_n_where_they_differ():
+    """An arm with 1 run on one task and 5 on another is not labelled by its first panel's n alone."""
+    import matplotlib.pyplot as plt
+    rows = [("sac", "HalfCheetah-v5", 0), ("td3", "HalfCheetah-v5", 0), ("td3", "HalfCheetah-v5", 1)]
+    rows += [("sac", "Hopper-v5", s) for s in range(5)] + [("td3", "Hopper-v5", s) for s in range(2)]
+    df = pd.DataFrame([{"algo": a, "env": e, "seed": s, "step": step, "return_mean": float(step + s),
+                        "status": "complete", "t1": np.nan} for a, e, s in rows for step in (0, 1000)])
+    fig, axes = plt.subplots(1, 2)
+    handles = [h for ax, env in zip(axes, ["HalfCheetah-v5", "Hopper-v5"])
+               for h in figures.draw_panel(ax, df, env, ["sac", "td3"])]
+    figures.shared_legend(fig, handles)
+    labels = [text.get_text() for text in fig.legends[0].get_texts()]
+    assert labels == ["SAC (HalfCheetah n=1, Hopper n=5)", "TD3 (n=2)"]
     plt.close(fig)
 
 

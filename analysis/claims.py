@@ -233,11 +233,12 @@ def model_claim(claim: Claim, runs: pd.DataFrame, env: str, algo: str) -> dict:
     """Claim 8: the model's last one-step errors; the paper states no level to test them against."""
     s, r = values(runs, algo, env, "state_mse"), values(runs, algo, env, "reward_mse")
     budget = budget_words(runs[runs["env"] == env])
+    decides = "a stated level (none in the paper)"  # more runs alone would not decide it
     if len(s) < MIN_RUNS:
-        return row(claim, env, algo, str(len(s)), budget, "", "", too_few(**{algo: len(s)}) or "", "")
+        return row(claim, env, algo, str(len(s)), budget, "", "", too_few(**{algo: len(s)}) or "", decides)
     spans = [f"{v.mean():.3g} (runs {v.min():.3g}-{v.max():.3g})" for v in (s, r)]
     return row(claim, env, algo, str(len(s)), budget, f"state MSE per element {spans[0]}; reward MSE {spans[1]}", "",
-               "undecided: the paper states no error level to test", "a stated level (none in the paper)")
+               "undecided: the paper states no error level to test", decides)
 
 
 def cost_claim(claim: Claim, bench: dict | None) -> list[dict]:

@@ -233,8 +233,8 @@ def return_figure(df: pd.DataFrame, algos: list[str], title: str, out: Path, nam
                   profile: str = "", smooth: int = 1) -> list[Path]:
     """Average return against time step per task, in one row of panels with a shared legend."""
     tasks = panel_tasks(df, algos, profile) or TASKS[:1]
-    fig, axes = plt.subplots(1, len(tasks), figsize=(panel_size(tasks)[0] * len(tasks) + 0.6, panel_size(tasks)[1]),
-                             squeeze=False)
+    width, height = panel_size(tasks)
+    fig, axes = plt.subplots(1, len(tasks), figsize=(width * len(tasks) + 0.6, height), squeeze=False)
     handles = []
     for i, (ax, env) in enumerate(zip(axes[0], tasks)):
         handles += draw_panel(ax, df, env, algos, smooth=smooth)

@@ -138,8 +138,8 @@ def offline_part(runs: pd.DataFrame) -> tuple[pd.DataFrame, float | None]:
 
 
 def draw_panel(ax, df: pd.DataFrame, env: str, algos: list[str], value: str = "return_mean",
-               spread: str = "sd", smooth: int = 1) -> list[tuple[Line2D, str, str]]:
-    """One task's curves; returns (handle, label, env) for the shared legend. The band is +/- one sd,
+               spread: str = "sd", smooth: int = 1) -> list[tuple[Line2D, str, str, str]]:
+    """One task's curves; returns (handle, name, n words, env) for the shared legend. The band is +/- one sd,
     or with spread="range" the seeds' min-max (for log scales, where mean - sd can fall below 0)."""
     ax.set_title(env)
     ax.set_xlabel("time step")
@@ -161,7 +161,7 @@ def draw_panel(ax, df: pd.DataFrame, env: str, algos: list[str], value: str = "r
         seeds = runs["seed"].nunique()
         unfinished = runs[runs["status"] != "complete"] if "status" in runs else runs.iloc[:0]
         n_unfinished = unfinished["seed"].nunique()
-        label = f"{LABELS.get(algo, algo)} (n={seeds}" + (f", {n_unfinished} unfinished)" if n_unfinished else ")")
+        counts = f"{seeds}" + (f", {n_unfinished} unfinished" if n_unfinished else "")
         full = band["n"] == seeds
         line, = ax.plot(band["step"].where(full), band["mean"].where(full), color=color, lw=1.4, ls=line_style(algo))
         if not full.all():  # where seeds have dropped out (or not yet arrived), a thinner line
@@ -177,19 +177,18 @@ def draw_panel(ax, df: pd.DataFrame, env: str, algos: list[str], value: str = "r
             ax.annotate("T1", (t1, 1.0), xycoords=("data", "axes fraction"), ha="left", va="top",
                         color="gray", fontsize=8)
             t1_marked = True
-        handles.append((line, label, env))
+        handles.append((line, LABELS.get(algo, algo), counts, env))
     if not handles:
         ax.text(0.5, 0.5, "no runs", transform=ax.transAxes, ha="center", va="center", color="gray")
     return handles
 
 
-def shared_legend(fig, handles: list[tuple[Line2D, str, str]], ncol: int = 4) -> float:
+def shared_legend(fig, handles: list[tuple[Line2D, str, str, str]], ncol: int = 4) -> float:
     """One legend below the panels, an entry per algorithm with its n, per task where the tasks'
     differ ("SAC (HalfCheetah n=1, Hopper n=5)"); returns the fraction of the figure's height it takes."""
     seen: dict[str, tuple[Line2D, dict[str, str]]] = {}
-    for line, label, env in handles:
-        name, counts = label.split(" (n=", 1)
-        seen.setdefault(name, (line, {}))[1].setdefault(env, counts.rstrip(")"))
+    for line, name, counts, env in handles:
+        seen.setdefault(name, (line, {}))[1].setdefault(env, counts)
     entries = []
     for name, (line, counts) in seen.items():
         if len(set(counts.values())) == 1:

@@ -471,7 +471,9 @@ def test_panel_layout_flags_unfinished_runs_and_draws_no_band_from_one_seed():
                        "status": ["complete"] * 3 + ["running"] * 2, "t1": np.nan})
     fig, ax = plt.subplots()
     handles = figures.draw_panel(ax, df, "Hopper-v5", ["sac"])
-    assert [label for _, label, _ in handles] == ["SAC (n=2, 1 unfinished)"]
+    assert [(name, counts) for _, name, counts, _ in handles] == [("SAC", "2, 1 unfinished")]
+    figures.shared_legend(fig, handles)
+    assert [text.get_text() for text in fig.legends[0].get_texts()] == ["SAC (n=2, 1 unfinished)"]
     markers = [line for line in ax.get_lines() if line.get_marker() == "x"]
     assert len(markers) == 1 and list(markers[0].get_xdata()) == [500_000]  # where the unfinished run got to
     band = ax.collections[0].get_paths()[0].vertices

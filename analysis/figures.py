@@ -185,7 +185,8 @@ def draw_panel(ax, df: pd.DataFrame, env: str, algos: list[str], value: str = "r
 
 def shared_legend(fig, handles: list[tuple[Line2D, str, str, str]], ncol: int = 4) -> float:
     """One legend below the panels, an entry per algorithm with its n, per task where the tasks'
-    differ ("SAC (HalfCheetah n=1, Hopper n=5)"); returns the fraction of the figure's height it takes."""
+    differ ("SAC (HalfCheetah n=1, Hopper n=5)"). The figure grows by the legend's height, so the
+    panels keep theirs; returns the fraction of the (new) height the legend takes."""
     seen: dict[str, tuple[Line2D, dict[str, str]]] = {}
     for line, name, counts, env in handles:
         seen.setdefault(name, (line, {}))[1].setdefault(env, counts)
@@ -198,10 +199,16 @@ def shared_legend(fig, handles: list[tuple[Line2D, str, str, str]], ncol: int = 
                             + ")"))
     if not entries:
         return 0.0
+    # no more columns than fit the figure's width (labels with per-task n run long): about 0.07 in a
+    # character at size 8, plus the line and its gap
+    entry_width = 0.8 + 0.07 * max(len(e[1]) for e in entries)
+    ncol = max(1, min(ncol, len(entries), int(fig.get_figwidth() // entry_width)))
     rows = -(-len(entries) // ncol)
-    fig.legend([e[0] for e in entries], [e[1] for e in entries], loc="lower center", ncol=min(ncol, len(entries)),
+    fig.legend([e[0] for e in entries], [e[1] for e in entries], loc="lower center", ncol=ncol,
                fontsize=8, frameon=False)
-    return 0.05 + 0.05 * rows
+    legend_height = 0.25 + 0.17 * rows  # inches: a row of size-8 text, and a margin above it
+    fig.set_figheight(fig.get_figheight() + legend_height)
+    return legend_height / fig.get_figheight()
 
 
 def save(fig, out: Path, name: str) -> list[Path]:
@@ -303,5 +310,5 @@ def mechanism(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1,
                  f"({profile or 'all'} profile)\n{READINGS}\n"
                  f"{band_words(df[df['algo'].isin(algos)], smooth)}; on log scales the band is "
                  "the seeds' min-max", fontsize=10)
-    fig.tight_layout(rect=(0, bottom * 0.4, 1, 1))
+    fig.tight_layout(rect=(0, bottom, 1, 1))
     return save(fig, out, "mechanism")

@@ -498,6 +498,23 @@ def test_the_shared_legend_gives_each_tasks_n_where_they_differ():
     plt.close(fig)
 
 
+def test_the_shared_legend_is_no_wider_than_its_figure():
+    """Long labels in a narrow figure wrap into more rows rather than run past the panels."""
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7.8, 4.8))
+    names = [f"MAVE, k=t/T1, variant {i} (HalfCheetah n=1, Hopper n=5)" for i in range(6)]
+    handles = [(ax.plot([0, 1], [i, i])[0], name, "1", "Hopper-v5") for i, name in enumerate(names)]
+    bottom = figures.shared_legend(fig, handles, ncol=4)
+    fig.tight_layout(rect=(0, bottom, 1, 1))
+    fig.canvas.draw()
+    legend = fig.legends[0].get_window_extent()
+    assert legend.width <= fig.bbox.width and fig.legends[0]._ncols < 4
+    # the figure grew to hold it: the panel keeps its height and does not overlap the legend
+    assert fig.get_figheight() > 4.8 and ax.get_window_extent().y0 >= legend.y1
+    assert ax.get_window_extent().height > 0.6 * 4.8 * fig.dpi
+    plt.close(fig)
+
+
 def test_panels_only_for_tasks_with_runs_except_in_the_paper_profile():
     df = pd.DataFrame({"algo": ["sac", "td3"], "env": ["Hopper-v5", "Ant-v5"]})
     assert figures.panel_tasks(df, ["sac"]) == ["Hopper-v5"]

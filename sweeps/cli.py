@@ -110,7 +110,8 @@ def readings(name: str, args) -> None:
 
 
 def status(args) -> None:
-    """`mave status`: the run folders of one profile, with the grid's missing runs if one is named."""
+    """`mave status`: the run folders of one profile, with the grid's missing runs if one is named;
+    with SEEDS, TASKS or ALGOS too, the selection's runs alone."""
     from mave.errors import ConfigError, EnvError
 
     from . import cost, runner, spec
@@ -128,6 +129,8 @@ def status(args) -> None:
         except (ConfigError, EnvError) as err:
             fail(str(err))
         configs = {(j.algo, j.env, j.seed): c for j, c in p.configs.items()}
+        if args.seeds or args.tasks or args.algos:  # the totals then price the selection, not every folder
+            runs = [r for r in runs if (r.algo, r.env, r.seed) in configs]
         runs = with_missing(runs, [(a, e, s, c.total_steps) for (a, e, s), c in configs.items()])
     elif not runs:
         fail(f"no runs of profile '{args.profile}' under {args.results}; check PROFILE and RESULTS")

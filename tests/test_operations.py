@@ -88,6 +88,20 @@ def test_status_cli_lists_runs_and_refuses_an_empty_profile(tmp_path):
     assert bad.returncode == 2 and len(lines) == 1 and lines[0].startswith("error: no runs of profile 'demo'")
 
 
+def test_status_with_a_selection_shows_and_totals_its_runs_alone(tmp_path):
+    runlog.mark_done(folder(tmp_path, "sac", seed=0), {"steps": 600})
+    runlog.mark_done(folder(tmp_path, "td3", seed=0), {"steps": 600})
+    base = [sys.executable, "-m", "sweeps.cli", "status", "--profile", "smoke", "--results", str(tmp_path),
+            "--grid", "figure2"]
+    picked = subprocess.run(base + ["--algos", "sac", "--tasks", "Hopper-v5", "--seeds", "0"],
+                            capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert picked.returncode == 0, picked.stderr
+    assert "td3" not in picked.stdout and "total: 1 runs" in picked.stdout
+    whole = subprocess.run(base + ["--seeds", "0", "--tasks", "Hopper-v5"], capture_output=True, text=True,
+                           cwd=ROOT, timeout=60)
+    assert "td3" in whole.stdout and "sac" in whole.stdout
+
+
 def test_plan_is_steps_over_the_recorded_rate_and_refuses_without_a_record(tmp_path):
     record = tmp_path / "bench.json"
     record.write_text(json.dumps({"pairs": [[{"algo": "sac", "env": "Hopper-v5", "sps": 50.0},

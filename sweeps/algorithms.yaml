@@ -43,6 +43,13 @@ mave-lin-squashed:   # mave-lin under the same policy: MAVE's effect free of the
   agent: mave
   k_schedule: linear
   policy: squashed
+sac-noise-var:       # sac with Table 1's "var 0.2" read as the noise's variance: std sqrt(0.2)
+  agent: sac
+  explore_noise: 0.4472
+mave-lin-noise-var:  # mave-lin under the same reading
+  agent: mave
+  k_schedule: linear
+  explore_noise: 0.4472
 mave-lin-slow:       # mave-lin with T1 = T: k reaches 1 only at the end, as in the paper's first 0.5M steps
   agent: mave
   k_schedule: linear

@@ -44,6 +44,21 @@ class Plan:
     configs: dict = field(default_factory=dict)  # Job -> its resolved Config
 
 
+def seeds_of(table: dict) -> dict[str, dict[str, set[int]]]:
+    """A grid's `seeds_of`: algorithm -> task -> its seeds ("*": every task of the grid).
+
+    `algo: 0-2` narrows an algorithm to those seeds on every task; `algo: {Hopper-v5: 0-9}` runs it
+    on the tasks named alone, each with its own seeds.
+    """
+    out = {}
+    for algo, value in (table.get("seeds_of") or {}).items():
+        if isinstance(value, dict):
+            out[algo] = {task: set(parse_seeds(str(v))) for task, v in value.items()}
+        else:
+            out[algo] = {"*": set(parse_seeds(str(value)))}
+    return out
+
+
 def plan(grid: str, profile: str, seeds: str | None = None, tasks: str | None = None,
          algos: str | None = None, sets: list[str] | None = None, results: Path = Path("results")) -> Plan:
     """Expand and validate the whole grid before anything runs or is written."""
@@ -68,11 +83,10 @@ def plan(grid: str, profile: str, seeds: str | None = None, tasks: str | None = 
     seed_list = parse_seeds(seeds if seeds else scope.get("seeds", table["seeds"]))
     overrides = parse_set(sets or [])
     spec.check_writable(results)
-    # a grid's `seeds_of` narrows an algorithm to fewer seeds (the evidence grid's second tier)
-    narrowed = {a: set(parse_seeds(str(v))) for a, v in (table.get("seeds_of") or {}).items()}
+    narrowed = seeds_of(table)
     # seed outermost: a sweep stopped part-way holds every algorithm and task at its first seeds
     jobs = [Job(a, t, s, profile) for s in seed_list for t in task_list for a in chosen
-            if a not in narrowed or s in narrowed[a]]
+            if a not in narrowed or s in narrowed[a].get(t, narrowed[a].get("*", ()))]
     # every config resolves, so no run fails on its settings half-way through
     configs = {job: spec.build_config(job.algo, job.env, job.seed, job.profile, None, overrides) for job in jobs}
     if not jobs:

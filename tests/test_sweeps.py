@@ -231,19 +231,23 @@ def test_a_compiled_run_without_a_cxx_compiler_is_refused_at_plan_time(monkeypat
     assert build_config("sac", "Hopper-v5", 0, "paper").compile == "default"
 
 
-def test_evidence_grid_runs_tier_two_on_fewer_seeds_seed_first(tmp_path):
+def test_evidence_grid_gives_each_arm_its_seeds_per_task_seed_first(tmp_path):
     p = plan("evidence", "evidence", None, None, None, [], tmp_path)
-    runs = {(j.algo, j.seed) for j in p.jobs}
-    tier1 = ("sac", "mave-lin", "sac-squashed", "mave-lin-squashed")
-    assert {s for a, s in runs if a in tier1} == set(range(5))
-    assert {s for a, s in runs if a == "mbpo"} == {0, 1, 2} and ("td3", 3) not in runs
-    assert len(p.jobs) == 4 * 5 + 12 * 3 and {j.env for j in p.jobs} == {"Hopper-v5"}
+    runs = {(j.algo, j.env, j.seed) for j in p.jobs}
+    seeds_on = lambda algo, env: {s for a, e, s in runs if a == algo and e == env}  # noqa: E731
+    for arm in ("sac", "mave-lin", "sac-squashed", "mave-lin-squashed"):  # the primary family's arms
+        assert seeds_on(arm, "Hopper-v5") == set(range(10)) and seeds_on(arm, "HalfCheetah-v5") == set(range(5))
+    assert seeds_on("sac-noise-var", "Hopper-v5") == {0, 1, 2} and seeds_on("sac-noise-var", "HalfCheetah-v5") == set(range(5))
+    assert seeds_on("mave-lin-slow", "Hopper-v5") == set(range(10)) and not seeds_on("mave-lin-slow", "HalfCheetah-v5")
+    assert seeds_on("mbpo", "Hopper-v5") == {0, 1, 2} and not seeds_on("td3", "HalfCheetah-v5")
+    assert len(p.jobs) == 4 * 15 + 2 * 8 + 10 + 11 * 3
     seeds = [j.seed for j in p.jobs]
-    assert seeds == sorted(seeds) and p.jobs[15].algo == "mbpo"  # seed first; mbpo last in a seed
-    cfg = {j.algo: p.configs[j] for j in p.jobs if j.seed == 0}
+    assert seeds == sorted(seeds) and [j.algo for j in p.jobs if j.seed == 0 and j.env == "Hopper-v5"][-1] == "mbpo"
+    cfg = {j.algo: p.configs[j] for j in p.jobs if j.seed == 0 and j.env == "Hopper-v5"}
     assert cfg["mave-lin"].t1 == 16667 and cfg["mave-lin-slow"].t1 == 100_000  # T/6, and T1 = T
     assert cfg["mave-offline-mid"].t1 == cfg["sac-offline-mid"].t1 == 50_000
     assert cfg["mave-offline-mid"].offline_after_t1 and cfg["mave-offline-mid"].k_schedule == "paper"
     assert cfg["mave-lin-abar-noise"].abar_noise == 0.2 and cfg["mave-lin-squashed"].policy == "squashed"
+    assert cfg["sac-noise-var"].explore_noise == cfg["mave-lin-noise-var"].explore_noise == 0.4472 != cfg["sac"].explore_noise
     assert (cfg["sac"].total_steps, cfg["sac"].eval_interval, cfg["sac"].eval_episodes,
             cfg["sac"].warmup_steps, cfg["sac"].hidden, cfg["sac"].batch_size) == (100_000, 1000, 10, 5000, 256, 256)

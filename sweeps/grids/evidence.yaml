@@ -1,14 +1,19 @@
-# The evidence grid (issue 21): the paper's claims at 100k steps, PROFILE=evidence. Seed-first
-# order (runner.plan), so a sweep stopped part-way holds comparable runs of every arm; within a
-# seed, the order below (mbpo, the costliest at about 18 steps/s here, last).
+# The evidence grid: the paper's claims at 100k steps, PROFILE=evidence (docs/CLAIMS.md).
+# Seed-first order (runner.plan), so a sweep stopped part-way holds comparable runs of every arm;
+# within a seed, the order below (mbpo, the costliest at about 18 steps/s here, last).
+# `seeds_of` gives an arm its own seeds, on every task (`0-2`) or on the tasks it names alone.
 algos:
-  # tier 1, seeds 0-4: the paper's policy (exact entropy gradient) and standard SAC's squashed one
+  # tier 1: the paper's policy (exact entropy gradient) and standard SAC's squashed one;
+  # Hopper-v5 seeds 0-9, HalfCheetah-v5 seeds 0-4 (the primary family below)
   - sac
   - mave-lin
   - sac-squashed
   - mave-lin-squashed
-  # tier 2, seeds 0-2 (seeds_of below)
-  - mave-lin-slow          # T1 = T: k < 1 for most of the run
+  # the exploration noise read literally: Table 1's "var 0.2" as a variance, std 0.4472
+  - sac-noise-var
+  - mave-lin-noise-var
+  # tier 2, Hopper-v5 seeds 0-2
+  - mave-lin-slow          # T1 = T: k < 1 for most of the run (Hopper-v5 seeds 0-9)
   - mave-lin-abar-noise    # a_bar = clip(a_bar + N(0, 0.2^2)): the stall hypothesis
   - mave-lin-r             # Figure 4's ablations
   - mave-lin-p
@@ -20,19 +25,48 @@ algos:
   - brac
   - sac-ref
   - mbpo
-tasks: [Hopper-v5]
-seeds: 0-4
+tasks: [Hopper-v5, HalfCheetah-v5]
+seeds: 0-9
 seeds_of:
-  mave-lin-slow: 0-2
-  mave-lin-abar-noise: 0-2
-  mave-lin-r: 0-2
-  mave-lin-p: 0-2
-  mave-lin-q: 0-2
-  mave-offline-mid: 0-2
-  sac-offline-mid: 0-2
-  mave: 0-2
-  td3: 0-2
-  brac: 0-2
-  sac-ref: 0-2
-  mbpo: 0-2
-# Tier 3, once tiers 1 and 2 are in: make evidence TASKS=HalfCheetah-v5 SEEDS=0-2 ALGOS=sac,mave-lin,sac-squashed,mave-lin-squashed
+  sac: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4}
+  mave-lin: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4}
+  sac-squashed: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4}
+  mave-lin-squashed: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4}
+  sac-noise-var: {Hopper-v5: 0-2, HalfCheetah-v5: 0-4}
+  mave-lin-noise-var: {Hopper-v5: 0-2, HalfCheetah-v5: 0-4}
+  mave-lin-slow: {Hopper-v5: 0-9}
+  mave-lin-abar-noise: {Hopper-v5: 0-2}
+  mave-lin-r: {Hopper-v5: 0-2}
+  mave-lin-p: {Hopper-v5: 0-2}
+  mave-lin-q: {Hopper-v5: 0-2}
+  mave-offline-mid: {Hopper-v5: 0-2}
+  sac-offline-mid: {Hopper-v5: 0-2}
+  mave: {Hopper-v5: 0-2}
+  td3: {Hopper-v5: 0-2}
+  brac: {Hopper-v5: 0-2}
+  sac-ref: {Hopper-v5: 0-2}
+  mbpo: {Hopper-v5: 0-2}
+# If the machine runs short, in this order: make evidence TASKS=HalfCheetah-v5 SEEDS=0-4
+# ALGOS=sac,mave-lin,sac-squashed,mave-lin-squashed, then TASKS=Hopper-v5 SEEDS=5-9 (same ALGOS), then
+# ALGOS=sac-noise-var,mave-lin-noise-var, then ALGOS=mave-lin-slow SEEDS=3-9, then the 300k pair:
+# make evidence PROFILE=evidence-300k TASKS=HalfCheetah-v5 SEEDS=0-2 ALGOS=sac,mave-lin.
+
+# The comparisons named before their runs (fixed 2026-12-17, with Hopper-v5 seeds 0-4 and
+# HalfCheetah-v5 seeds 0-1 of tier 1 in the record and none of the runs above it): analysis/claims.py
+# reads this section. The primary family is claim 1 per task and per policy, Welch's test on the
+# final return, Holm-corrected at a family-wise 5%; every other row of docs/CLAIMS.md is secondary
+# (its uncorrected 95% interval shown, its verdict labelled exploratory).
+primary:
+  level: 0.05
+  comparisons:
+    - {claim: "1", task: Hopper-v5, arms: [mave-lin, sac]}
+    - {claim: "1", task: Hopper-v5, arms: [mave-lin-squashed, sac-squashed]}
+    - {claim: "1", task: HalfCheetah-v5, arms: [mave-lin, sac]}
+    - {claim: "1", task: HalfCheetah-v5, arms: [mave-lin-squashed, sac-squashed]}
+# Secondary tests fixed before their runs. A lead found by looking is confirmed on runs that did not
+# suggest it: mave-lin-slow's seeds 0-2 suggested it (mean 899 against sac's 617), so its test takes
+# the new seeds alone.
+secondary:
+  - {claim: "1", task: Hopper-v5, arms: [mave-lin-slow, sac], seeds: [3-9, 5-9]}
+  - {claim: "1", task: HalfCheetah-v5, arms: [mave-lin-noise-var, sac-noise-var]}
+  - {claim: "1", task: Hopper-v5, arms: [mave-lin-noise-var, sac-noise-var]}

@@ -18,6 +18,3 @@ checkpoint_every: 10000
 # what holds the std (and the means) at each checkpoint: std_forces.csv, committed with the run
 record_std_forces: true
 compile: default
-sweep:
-  tasks: [Hopper-v5]
-  seeds: "0-4"

@@ -23,7 +23,14 @@ def one_tau(cfg: Config) -> None:
                           f"tau_critic={cfg.tau_critic}")
 
 
-RULES = {**{agent: (compiler_present,) for agent in COMPILED_UPDATE}, "sb3-td3": (one_tau,)}
+def sb3_actor(cfg: Config) -> None:
+    """SB3's SAC builds its actor one way: a squashed Gaussian on one shared trunk."""
+    if cfg.policy != "squashed" or cfg.actor_trunk != "shared":
+        raise ConfigError(f"sb3-sac's actor is a squashed Gaussian on a shared trunk; got policy={cfg.policy}, "
+                          f"actor_trunk={cfg.actor_trunk}")
+
+
+RULES = {**{agent: (compiler_present,) for agent in COMPILED_UPDATE}, "sb3-td3": (one_tau,), "sb3-sac": (sb3_actor,)}
 
 
 def check(cfg: Config) -> None:

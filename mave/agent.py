@@ -77,7 +77,7 @@ class ActorCritic:
         return GaussianPolicy(self.obs_dim, self.act_dim, self.cfg.hidden,
                               squashed=self.cfg.policy == "squashed", clip=self.cfg.clip_policy_actions,
                               std_bound=self.cfg.std_bound, min_std=self.cfg.min_std, max_std=self.cfg.max_std,
-                              softplus_forms=self.cfg.softplus_forms)
+                              softplus_forms=self.cfg.softplus_forms, trunk=self.cfg.actor_trunk)
 
     # acting -------------------------------------------------------------------------------
     @torch.inference_mode()

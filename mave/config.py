@@ -12,6 +12,7 @@ from .errors import ConfigError
 CHOICES = {
     "k_schedule": ("paper", "linear", "exponential"),
     "policy": ("gaussian", "squashed"),
+    "actor_trunk": ("separate", "shared"),
     "ablation": ("none", "reward", "next_state", "action"),
     "device": ("cpu", "cuda"),
     "compile": ("off", "default", "reduce-overhead", "max-autotune"),
@@ -74,6 +75,8 @@ class Config:
     k_schedule: str = "paper"
     k_half_life: float = 250_000.0
     policy: str = "gaussian"
+    # Appendix F's two nets (mean, std), or one trunk with a mean and a log-std head as SB3 builds it
+    actor_trunk: str = "separate"
     clip_policy_actions: bool = True
     # how the std stays trainable once samples are clipped (docs/REPRODUCTION.md 8):
     # clip_logprob: softplus std, log-prob of the clipped action (tail mass at the bounds);

@@ -125,18 +125,20 @@ class TwinCritic(nn.Module):
 
 
 class TanhModeActor(nn.Module):
-    """An actor whose deterministic action is tanh of its first net's output (`self.net`)."""
+    """An actor whose deterministic action is tanh of its first net's output (`self.net`), or of
+    that output's first `mean_width` columns where one net holds the mean and log-std heads."""
 
     net: "BatchedMLP"
+    mean_width: int | None = None  # None: the whole output of member 0 is the mean
 
     def mode(self, s: torch.Tensor) -> torch.Tensor:
-        """The deterministic action used for evaluation (DESIGN 6.11); the std net is not run."""
-        return torch.tanh(self.net(s, member=0)[0])
+        """The deterministic action used for evaluation; a separate std net is not run."""
+        return torch.tanh(self.net(s, member=0)[0, ..., :self.mean_width])
 
     def numpy_mode(self, live: bool = False):
         """`mode` as a NumPy function of a (B, obs) or (obs,) array (see `numpy_member`)."""
         mean = numpy_member(self.net, 0, live)
-        return lambda s: np.tanh(mean(s))
+        return lambda s: np.tanh(mean(s)[..., :self.mean_width])
 
     def numpy_sampler(self, rng: np.random.Generator, live: bool = False, log_prob: bool = True):
         """`sample` as a NumPy function: a deterministic actor's action, with log-prob 0."""
@@ -201,13 +203,18 @@ class GaussianPolicy(TanhModeActor):
     root); the default reads it as the std (docs/REPRODUCTION.md 8).
     With `squashed=True` it is standard SAC's policy instead: the second net gives log-std
     (clamped to [-20, 2]), samples pass through tanh and the log-prob takes the tanh correction.
+    `trunk="shared"` builds the actor as SB3, SBX and softlearning do: one MLP trunk whose last
+    layer holds the mean head (its first |A| columns) and the log-std or std head (the rest),
+    where Appendix F's `separate` builds two whole nets.
     """
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: int, squashed: bool = False,
                  clip: bool = True, std_bound: str = "clip_logprob", min_std: float = 1e-4,
-                 max_std: float = 1.0, softplus_forms: str = "std"):
+                 max_std: float = 1.0, softplus_forms: str = "std", trunk: str = "separate"):
         super().__init__()
-        self.net = BatchedMLP(2, obs_dim, act_dim, hidden)
+        self.shared = trunk == "shared"
+        self.net = BatchedMLP(1, obs_dim, 2 * act_dim, hidden) if self.shared else BatchedMLP(2, obs_dim, act_dim, hidden)
+        self.mean_width = act_dim if self.shared else None
         self.squashed = squashed
         self.clip = clip
         self.std_bound = std_bound
@@ -231,23 +238,29 @@ class GaussianPolicy(TanhModeActor):
             else np.logaddexp(0.0, out_std) + self.min_std
         return np.minimum(std, self.max_std) if self.std_bound == "clamp" else std
 
+    def heads(self, out):
+        """The mean head's and the std head's outputs from the net's output (torch or NumPy)."""
+        if self.shared:
+            return out[0, ..., :self.mean_width], out[0, ..., self.mean_width:]
+        return out[0], out[1]
+
     def distribution(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Mean and std of the Normal (before clipping, or before tanh when squashed)."""
-        out = self.net(s)
+        out_mean, out_std = self.heads(self.net(s))
         if self.squashed:
-            return out[0], out[1].clamp(-20.0, 2.0).exp()
-        return torch.tanh(out[0]), self.std_of(out[1])
+            return out_mean, out_std.clamp(-20.0, 2.0).exp()
+        return torch.tanh(out_mean), self.std_of(out_std)
 
     def numpy_sampler(self, rng: np.random.Generator, live: bool = False, log_prob: bool = True):
         """`sample` as a NumPy function of a (B, obs) or (obs,) array, the noise drawn from rng.
 
         Without `log_prob` (acting) the log-prob is not computed and comes back as None.
         """
-        mean_net, std_net = numpy_member(self.net, 0, live), numpy_member(self.net, 1, live)
+        members = [numpy_member(self.net, m, live) for m in range(self.net.members)]
 
         @np.errstate(invalid="ignore", over="ignore")  # a diverged actor: the loop's check stops it
         def draw(s: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-            out_mean, out_std = mean_net(s), std_net(s)
+            out_mean, out_std = self.heads(np.stack([net(s) for net in members]))
             noise = rng.standard_normal(out_mean.shape, dtype=np.float32)
             if self.squashed:
                 mean, std = out_mean, np.exp(np.clip(out_std, -20.0, 2.0))

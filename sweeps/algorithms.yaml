@@ -74,9 +74,11 @@ mbpo:
   agent: mbpo
 # Baselines as their authors published them (DESIGN 6.18); every setting and its source is in
 # docs/REPRODUCTION.md "Reference baselines". Keys not named here keep Table 1's value.
-sac-ref:             # Haarnoja et al. 2018b as softlearning and SB3 run it
+sac-ref:             # Haarnoja et al. 2018b as softlearning and SB3 run it, with rl-zoo's MuJoCo settings
   agent: sac
   policy: squashed
+  actor_trunk: shared   # SB3's latent_pi trunk with mu and log_std heads
+  warmup_scale: 2       # rl-zoo hyperparams/sac.yml: learning_starts 10000, 2x the profile's 5k warm-up
   alpha_tuning: auto
   alpha_init: 1.0
   target_entropy: auto  # -|A|
@@ -89,6 +91,7 @@ td3-ref:             # sfujim/TD3 main.py and TD3.py
 mbpo-ref:            # jannerm/mbpo: examples/config/<task>/0.py, mbpo/models/constructor.py, bnn.py
   agent: mbpo
   policy: squashed      # softlearning's tanh-Gaussian policy
+  actor_trunk: shared   # softlearning gaussian_policy.py: one net with 2|A| outputs
   alpha_tuning: auto
   alpha_init: 1.0
   explore_noise: 0.0
@@ -120,6 +123,8 @@ mbpo-ref:            # jannerm/mbpo: examples/config/<task>/0.py, mbpo/models/co
 sb3-sac:
   agent: sb3-sac
   policy: squashed
+  actor_trunk: shared
+  warmup_scale: 2
   alpha_tuning: auto
   alpha_init: 1.0
   target_entropy: auto

@@ -188,3 +188,54 @@ def test_sac_ref_update_steps_alpha_and_checkpoints_it():
     other = sac_ref()
     other.load_state_dict(state)
     assert float(other.alpha) == float(sac.alpha)
+
+
+def sb3_sac_actor(env_id: str):
+    import gymnasium as gym
+    from stable_baselines3 import SAC as SB3SAC
+
+    from baselines.sb3 import build_model
+    from sweeps.spec import build_config
+    cfg = build_config("sb3-sac", env_id, 0, "evidence", overrides={"compile": "off"})
+    env = gym.make(env_id)
+    model = build_model(cfg, env)
+    assert isinstance(model, SB3SAC)
+    return model.actor, env.observation_space.shape[0], env.action_space.shape[0]
+
+
+def test_sac_ref_actor_is_sb3s_actor_on_hopper():
+    """sac-ref's actor has SB3's SAC actor's layers (one trunk, a mean and a log-std head) and, given
+    SB3's weights, computes SB3's mean, log-std and deterministic action."""
+    from sweeps.spec import build_config
+    theirs, obs, act = sb3_sac_actor("Hopper-v5")
+    cfg = build_config("sac-ref", "Hopper-v5", 0, "evidence", overrides={"compile": "off"})
+    assert cfg.actor_trunk == "shared" and cfg.warmup_steps == 10_000  # rl-zoo's learning_starts
+    ours = SAC(cfg, obs, act).actor
+    assert sum(p.numel() for p in ours.parameters()) == sum(p.numel() for p in theirs.parameters())
+    linears = [m for m in theirs.latent_pi if isinstance(m, torch.nn.Linear)]
+    layers = ours.net.layers
+    assert [tuple(layer.weight.shape) for layer in layers] == \
+        [(1, obs, 256), (1, 256, 256), (1, 256, 2 * act)]
+    assert [tuple(m.weight.shape[::-1]) for m in linears] == [(obs, 256), (256, 256)]
+    assert tuple(theirs.mu.weight.shape) == tuple(theirs.log_std.weight.shape) == (act, 256)
+    with torch.no_grad():  # SB3's weights into ours: the heads are the last layer's column blocks
+        for layer, m in zip(layers, linears):
+            layer.weight[0].copy_(m.weight.T)
+            layer.bias[0, 0].copy_(m.bias)
+        layers[2].weight[0].copy_(torch.cat([theirs.mu.weight, theirs.log_std.weight]).T)
+        layers[2].bias[0, 0].copy_(torch.cat([theirs.mu.bias, theirs.log_std.bias]))
+        s = torch.randn(64, obs)
+        mean, log_std, _ = theirs.get_action_dist_params(s)
+        our_mean, our_std = ours.distribution(s)
+        torch.testing.assert_close(our_mean, mean)
+        torch.testing.assert_close(our_std.log(), log_std)
+        torch.testing.assert_close(ours.mode(s), theirs(s, deterministic=True))
+        np.testing.assert_allclose(ours.numpy_mode()(s.numpy()), theirs(s, deterministic=True).numpy(), atol=1e-6)
+
+
+def test_paper_arms_keep_appendix_fs_two_nets():
+    from sweeps.spec import build_config
+    cfg = build_config("sac", "Hopper-v5", 0, "evidence", overrides={"compile": "off"})
+    actor = SAC(cfg, 11, 3).actor
+    assert cfg.actor_trunk == "separate" and actor.net.members == 2
+    assert [tuple(layer.weight.shape) for layer in actor.net.layers] == [(2, 11, 256), (2, 256, 256), (2, 256, 3)]

@@ -85,16 +85,18 @@ def test_first_layer_on_a_shared_input_matches_matmul_broadcast():
     assert torch.allclose(layer(x, member=1)[0], x @ layer.weight[1] + layer.bias[1], atol=1e-6)
 
 
+@pytest.mark.parametrize("trunk", ["separate", "shared"])
 @pytest.mark.parametrize("squashed", [False, True])
-def test_mode_runs_only_the_mean_net_and_matches_the_distribution(squashed):
+def test_mode_runs_only_the_mean_net_and_matches_the_distribution(squashed, trunk):
     torch.manual_seed(0)
-    pi = GaussianPolicy(OBS, ACT, 16, squashed=squashed)
+    pi = GaussianPolicy(OBS, ACT, 16, squashed=squashed, trunk=trunk)
     s = torch.randn(11, OBS)
     mean, _ = pi.distribution(s)
     assert torch.allclose(pi.mode(s), torch.tanh(mean) if squashed else mean, atol=1e-6)
 
 
 @pytest.mark.parametrize("actor", [GaussianPolicy(OBS, ACT, 32), GaussianPolicy(OBS, ACT, 32, squashed=True),
+                                   GaussianPolicy(OBS, ACT, 32, squashed=True, trunk="shared"),
                                    DeterministicPolicy(OBS, ACT, 32)])
 def test_numpy_evaluation_policy_matches_torch_mode(actor):
     s = np.random.default_rng(0).normal(size=(10, OBS)).astype(np.float32)
@@ -109,12 +111,14 @@ def test_numpy_evaluation_policy_matches_torch_mode(actor):
     assert not np.allclose(actor.numpy_mode()(s), got)
 
 
+@pytest.mark.parametrize("trunk", ["separate", "shared"])
 @pytest.mark.parametrize("squashed", [False, True])
-def test_numpy_sampler_draws_what_torch_sample_draws(squashed, monkeypatch):
+def test_numpy_sampler_draws_what_torch_sample_draws(squashed, trunk, monkeypatch):
     torch.manual_seed(0)
-    pi = GaussianPolicy(OBS, ACT, 32, squashed=squashed)
-    with torch.no_grad():
-        pi.net.layers[-1].bias[1].fill_(-0.5)  # a std well inside (min_std, max_std)
+    pi = GaussianPolicy(OBS, ACT, 32, squashed=squashed, trunk=trunk)
+    with torch.no_grad():  # a std well inside (min_std, max_std)
+        bias = pi.net.layers[-1].bias
+        (bias[0, 0, ACT:] if trunk == "shared" else bias[1]).fill_(-0.5)
     s = np.random.default_rng(1).normal(size=(64, OBS)).astype(np.float32)
     got_a, got_logp = pi.numpy_sampler(np.random.default_rng(7))(s)
     noise = torch.as_tensor(np.random.default_rng(7).standard_normal((64, ACT), dtype=np.float32))

@@ -15,7 +15,10 @@ PROFILE ?= paper
 STEPS ?=
 SET ?=
 RESULTS ?= results
-FIGURES ?= paper_figures
+# empty: a sweep's figures go beside its runs, <RESULTS>/<profile>/figures; the committed ones under
+# paper_figures/ are redrawn only by the targets that own them (evidence, validate, validate-100k)
+FIGURES ?=
+RECORD_FIGURES = $(or $(FIGURES),paper_figures)
 SEEDS ?=
 TASKS ?=
 ALGOS ?=
@@ -37,11 +40,11 @@ SWEEP_ARGS = --profile "$(PROFILE)" $(SELECT_ARGS) --jobs "$(JOBS)" --backend "$
 	$(if $(CLUSTER),--cluster "$(CLUSTER)" --cluster-jobs "$(CLUSTER_JOBS)" --cluster-cores "$(CLUSTER_CORES)" \
 		--cluster-memory "$(CLUSTER_MEMORY)" --cluster-walltime "$(CLUSTER_WALLTIME)" \
 		$(if $(CLUSTER_QUEUE),--cluster-queue "$(CLUSTER_QUEUE)") $(if $(CLUSTER_ACCOUNT),--cluster-account "$(CLUSTER_ACCOUNT)")) \
-	--results "$(RESULTS)" --figures "$(FIGURES)"
+	--results "$(RESULTS)" $(if $(FIGURES),--figures "$(FIGURES)")
 # figures take PROFILE only when it was given; else the one profile the results hold
 PROFILE_GIVEN = $(if $(filter command line environment,$(origin PROFILE)),--profile "$(PROFILE)")
 
-.PHONY: install test test-fast run figures figure2 ablations figure2-ref validate bench bench-plan fidelity evidence claims status plan
+.PHONY: install test test-fast run figures figure2 ablations figure2-ref validate validate-100k bench bench-plan fidelity evidence claims status plan
 
 install: $(VENV)/.installed
 
@@ -89,25 +92,31 @@ figure2 ablations figure2-ref: install
 # pairs of implementations at 30k steps, with verdicts (about 2.5 hours on 2 cores, resumable),
 # into docs/VALIDATION.md; the runs' CSVs are copied to docs/validation/ to be committed
 validate: install
-	-@$(VENV)/bin/mave sweep validate --profile validate --jobs "$(JOBS)" --results "$(RESULTS)" \
-		--figures "$(FIGURES)"
+	-@$(VENV)/bin/mave sweep validate --profile validate --jobs "$(JOBS)" --results "$(RESULTS)"
 	@$(PY) -m analysis.validation --results "$(RESULTS)" --out docs/VALIDATION.md \
-		--figures "$(FIGURES)/validate" --record docs/validation
+		--figures "$(RECORD_FIGURES)/validate" --record docs/validation
+
+# the baselines at 100k steps against SB3 and MBPO's published Hopper curve (sweeps/grids/validate-100k.yaml;
+# make plan GRID=validate-100k PROFILE=validate-100k prices it: mbpo-ref takes about a core-day a run);
+# SEEDS, TASKS and ALGOS narrow it; finished runs are copied to docs/validation/ to be committed
+validate-100k: install
+	-@$(VENV)/bin/mave sweep validate-100k --profile validate-100k $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)"
+	@$(PY) -m analysis.validation --profile validate-100k --results "$(RESULTS)" --out docs/VALIDATION.md \
+		--figures "$(RECORD_FIGURES)/validate" --record docs/validation
 
 # docs/REPRODUCTION.md's fidelity measurements (about 3 hours on 2 cores), then their report
 fidelity: install
 	-@$(VENV)/bin/mave readings fidelity --jobs "$(JOBS)" --results "$(RESULTS)"
 	-@$(VENV)/bin/mave terminals $$(ls -d "$(RESULTS)"/fidelity/*/fidelity/mave-lin/*/seed_* 2>/dev/null) >/dev/null
-	@$(PY) -m analysis.fidelity --results "$(RESULTS)/fidelity" --figures "$(FIGURES)/fidelity" --biased docs/fidelity-biased
+	@$(PY) -m analysis.fidelity --results "$(RESULTS)/fidelity" --figures "$(RECORD_FIGURES)/fidelity" --biased docs/fidelity-biased
 
-# the evidence (issue 21, sweeps/grids/evidence.yaml, make plan: 39 core-hours; docs/CLAIMS.md: what it took): train what is missing into
+# the evidence (sweeps/grids/evidence.yaml; make plan GRID=evidence PROFILE=evidence prices it): train what is missing into
 # RESULTS, copy every finished run into docs/evidence (never a checkpoint), redraw its figures and claims
 EVIDENCE ?= docs/evidence
 evidence: install
-	-@$(VENV)/bin/mave sweep evidence --profile evidence $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)" \
-		--figures "$(FIGURES)/evidence"
+	-@$(VENV)/bin/mave sweep evidence --profile evidence $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)"
 	@$(PY) -c "from analysis.load import copy_record; print(copy_record('$(RESULTS)', '$(EVIDENCE)', 'evidence', done_only=True), 'finished runs in $(EVIDENCE)')"
-	@$(PY) -m analysis --results "$(EVIDENCE)" --figures "$(FIGURES)/evidence" --profile evidence
+	@$(PY) -m analysis --results "$(EVIDENCE)" --figures "$(RECORD_FIGURES)/evidence" --profile evidence
 	@$(PY) -m analysis.claims --results "$(EVIDENCE)" --doc docs/CLAIMS.md --bench docs/BENCHMARKS.json
 
 # docs/CLAIMS.md's generated table, from the committed evidence record and the bench record; trains nothing
@@ -124,7 +133,7 @@ plan: install
 	@$(VENV)/bin/mave plan --grid "$(or $(GRID),figure2)" $(SWEEP_ARGS)
 
 figures: install
-	@$(PY) -m analysis --results "$(RESULTS)" --figures "$(FIGURES)" $(PROFILE_GIVEN) $(if $(SMOOTH),--smooth "$(SMOOTH)")
+	@$(PY) -m analysis --results "$(RESULTS)" $(if $(FIGURES),--figures "$(FIGURES)") $(PROFILE_GIVEN) $(if $(SMOOTH),--smooth "$(SMOOTH)")
 
 run: install
 	@$(VENV)/bin/mave run --algo "$(ALGO)" --env "$(ENV)" --seed "$(SEED)" --profile "$(PROFILE)" \

@@ -11,7 +11,7 @@ paired change):
 - contradicted: it lies on the other side;
 - undecided at this budget: it covers 0 and the claim is about late training (1M-3M steps);
 - not reproduced: it covers 0 and the claim is one this budget can test (the mechanism, the cost);
-- too few runs: an arm has fewer than MIN_RUNS complete runs (named in the verdict).
+- too few runs: an arm has fewer than MIN_RUNS_VERDICT complete runs (named in the verdict).
 The generated section sits between markers; the text around it is written by hand and kept.
 """
 from __future__ import annotations
@@ -26,11 +26,12 @@ import pandas as pd
 
 from . import forces, stats
 from .load import complete_runs, load_runs, versions_words
-from .report import exit_on_bad_input, markdown, replace_marked
+from .pages import markdown, replace_marked
+from .report import exit_on_bad_input
 
 PROFILE = "evidence"
 BEGIN, END = "<!-- claims:begin -->", "<!-- claims:end -->"
-MIN_RUNS = 3  # per arm
+MIN_RUNS_VERDICT = 3  # per arm
 REPS = 20_000
 PAPER_BUDGET = "1M-3M steps, as the paper's curves"
 BASELINES = ["sac", "td3", "brac", "mbpo"]
@@ -124,10 +125,10 @@ def decided_by(claim: Claim, result: str) -> str:
 
 
 def too_few(**counts: int) -> str | None:
-    low = {name: n for name, n in counts.items() if n < MIN_RUNS}
+    low = {name: n for name, n in counts.items() if n < MIN_RUNS_VERDICT}
     if not low:
         return None
-    return "undecided: too few runs (" + ", ".join(f"{a} {n}" for a, n in low.items()) + f"; {MIN_RUNS} needed)"
+    return "undecided: too few runs (" + ", ".join(f"{a} {n}" for a, n in low.items()) + f"; {MIN_RUNS_VERDICT} needed)"
 
 
 def fmt(point: float, lo: float, hi: float) -> str:
@@ -191,7 +192,7 @@ def level(claim: Claim, runs: pd.DataFrame, env: str, algo: str, target: float) 
     if len(x) == 0:
         return row(claim, env, algo, "0", budget, "not run", "", "undecided: not run",
                    PAPER_BUDGET, n=f"{target:,.0f}", task=env)
-    measured = fmt(x.mean(), *stats.t_ci(x)) if len(x) >= MIN_RUNS else f"{x.mean():.0f} ({len(x)} runs)"
+    measured = fmt(x.mean(), *stats.t_ci(x)) if len(x) >= MIN_RUNS_VERDICT else f"{x.mean():.0f} ({len(x)} runs)"
     # a return at 100k steps can neither confirm nor refute one the paper reports at 1M-3M
     return row(claim, env, algo, str(len(x)), budget, f"{measured}; the paper: {target:,.0f}", "",
                "undecided at this budget",
@@ -234,7 +235,7 @@ def model_claim(claim: Claim, runs: pd.DataFrame, env: str, algo: str) -> dict:
     s, r = values(runs, algo, env, "state_mse"), values(runs, algo, env, "reward_mse")
     budget = budget_words(runs[runs["env"] == env])
     decides = "a stated level (none in the paper)"  # more runs alone would not decide it
-    if len(s) < MIN_RUNS:
+    if len(s) < MIN_RUNS_VERDICT:
         return row(claim, env, algo, str(len(s)), budget, "", "", too_few(**{algo: len(s)}) or "", decides)
     spans = [f"{v.mean():.3g} (runs {v.min():.3g}-{v.max():.3g})" for v in (s, r)]
     return row(claim, env, algo, str(len(s)), budget, f"state MSE per element {spans[0]}; reward MSE {spans[1]}", "",
@@ -348,7 +349,7 @@ def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, 
             "absolute deviations from each arm's median; claim 5: Student's, on the paired change), which "
             "keep near 5% there. A level (claims 3, 5b) gets Student's 95% t interval of the mean; a "
             "model error (claim 8), its runs' range. "
-            f"Fewer than {MIN_RUNS} complete runs in an arm leave a row undecided; a row appears only on a "
+            f"Fewer than {MIN_RUNS_VERDICT} complete runs in an arm leave a row undecided; a row appears only on a "
             "task where each of its arms has a run in the record, complete or not. "
             f"{tested} rows have a test; no correction is made for their number, so where no arm differed "
             "about one in twenty of them would still be decided by chance.", "",

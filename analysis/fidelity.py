@@ -17,7 +17,8 @@ import pandas as pd
 
 from . import figures, stats
 from .load import load_runs, versions_words
-from .report import exit_on_bad_input, markdown, replace_marked
+from .pages import markdown, replace_marked
+from .report import exit_on_bad_input
 
 PROFILE = "fidelity"
 BEGIN, END = "<!-- fidelity:begin -->", "<!-- fidelity:end -->"

@@ -10,6 +10,7 @@ import pandas as pd
 
 from . import figures, stats
 from .load import complete_runs, load_runs, profiles_present
+from .pages import markdown
 
 
 def choose_profile(results: Path, profile: str | None) -> str:
@@ -28,36 +29,6 @@ def choose_profile(results: Path, profile: str | None) -> str:
     if len(present) > 1:
         raise ValueError(f"{results} holds the profiles {', '.join(present)}; choose one with PROFILE=")
     return present[0]
-
-
-def markdown(df: pd.DataFrame, digits: int = 1) -> str:
-    """A DataFrame as a GitHub Markdown table (pandas' to_markdown needs tabulate)."""
-    def cell(v):
-        if isinstance(v, tuple):
-            return "[" + ", ".join(cell(x) for x in v) + "]"
-        if isinstance(v, (float, np.floating)):
-            return "" if np.isnan(v) else f"{v:.{digits}f}"
-        return str(v)
-    lines = ["| " + " | ".join(df.columns) + " |", "|" + "---|" * len(df.columns)]
-    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
-    return "\n".join(lines)
-
-
-def replace_marked(doc: Path, begin: str, end: str, section: str, head: str = "") -> None:
-    """Put `section` (which starts with `begin` and ends with `end`) in place of the marked part of
-    `doc`, keeping the hand-written text around it; appended, after `head` for a new file, where
-    there is none. Written to a temporary file and renamed."""
-    doc = Path(doc)
-    old = doc.read_text() if doc.exists() else head
-    if begin in old and end in old:
-        before, rest = old.split(begin, 1)
-        whole = before + section + rest.split(end, 1)[1]
-    else:
-        whole = old.rstrip("\n") + ("\n\n" if old.strip() else "") + section + "\n"
-    doc.parent.mkdir(parents=True, exist_ok=True)
-    tmp = doc.with_suffix(".tmp")
-    tmp.write_text(whole)
-    tmp.replace(doc)
 
 
 def exit_on_bad_input(fn, *args) -> object:
@@ -87,7 +58,7 @@ def write_stats(df: pd.DataFrame, out: Path, profile: str) -> list[Path]:
             + f". Intervals: a task's mean, Student's 95% t interval; the IQM, the probability of "
             f"improvement and the aggregates, 95% percentile bootstrap (rliable's), {stats.BOOTSTRAP_REPS:,} "
             "resamples, stratified by task, which with 5-10 runs an arm covers less than its 95% (a "
-            f"mean's covered 85-91% in simulation); all left blank below {stats.MIN_RUNS} runs. IQM: "
+            f"mean's covered 85-91% in simulation); all left blank below {stats.MIN_RUNS_INTERVAL} runs. IQM: "
             "mean of the middle 50% of runs (rliable's estimators).", "",
             "## Per task and algorithm", "", markdown(summary), "",
             "## Probability that MAVE's final return beats each baseline's", "",
@@ -123,9 +94,10 @@ def render_all(results: Path, out: Path, profile: str | None = None,
             written += figures.figure2_ref(df, out, profile or "", smooth)
         written += figures.figure4(df, out, profile or "", smooth)
         written += figures.mechanism(df, out, profile or "", smooth)
-    if profile == "validate":  # make validate's pairs, one figure per task
+    if profile in ("validate", "validate-100k"):  # the validation grid's pairs, one figure per task
         from . import validation
-        written += validation.pair_figures(complete_runs(df), out / "validate")
+        grid = validation.GRID.parent / f"{profile}.yaml"
+        written += validation.pair_figures(complete_runs(df), out / "validate", *validation.read_grid(grid), profile)
     written += write_stats(df, out, profile or "")
     return df, written
 
@@ -133,7 +105,8 @@ def render_all(results: Path, out: Path, profile: str | None = None,
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m analysis", description=__doc__)
     parser.add_argument("--results", default="results")
-    parser.add_argument("--figures", default="paper_figures")
+    parser.add_argument("--figures", default=None,
+                        help="where to draw (default: <results>/<profile>/figures, beside the runs)")
     parser.add_argument("--profile", default=None)
     parser.add_argument("--smooth", type=int, default=1,
                         help="moving average over this many evaluations per seed (1: none)")
@@ -141,12 +114,15 @@ def main(argv: list[str] | None = None) -> None:
     try:
         if args.smooth < 1:
             raise ValueError(f"SMOOTH takes a whole number of at least 1, got {args.smooth}")
-        df, written = render_all(Path(args.results), Path(args.figures), args.profile, args.smooth)
+        results = Path(args.results)
+        profile = choose_profile(results, args.profile)
+        figures_dir = Path(args.figures) if args.figures else results / profile / "figures"
+        df, written = render_all(results, figures_dir, profile, args.smooth)
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)
     n = 0 if df.empty else df.groupby(["algo", "env", "seed"]).ngroups
-    print(f"drew {n} runs from {args.results} into {args.figures}: " + ", ".join(p.name for p in written))
+    print(f"drew {n} runs from {args.results} into {figures_dir}: " + ", ".join(p.name for p in written))
 
 
 if __name__ == "__main__":

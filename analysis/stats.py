@@ -7,7 +7,7 @@
 - Aggregate mean: the mean of per-task means; IQM: the trimmed mean of all runs' scores.
 - Intervals: 95% percentile bootstrap, stratified by task (runs resampled within each task),
   50,000 resamples drawn at once, for the IQM and the aggregates across tasks; a task's mean gets
-  Student's t interval; left blank, with the reason, below MIN_RUNS runs.
+  Student's t interval; left blank, with the reason, below MIN_RUNS_INTERVAL runs.
 - Verdicts on two arms (claims, validation, fidelity): Welch's t interval, which keeps its level
   with 3-5 runs an arm where the bootstrap's does not (welch_ci).
 rliable 1.2.0 cannot be imported beside pandas 3 (its dependency arch 7.2.0 fails at import);
@@ -22,7 +22,7 @@ import pandas as pd
 from scipy.stats import t as student_t
 
 BOOTSTRAP_REPS = 50_000
-MIN_RUNS = 5  # fewer runs: an interval would be little more than the runs' own min and max
+MIN_RUNS_INTERVAL = 5  # fewer runs: an interval would be little more than the runs' own min and max
 REFERENCE_SCORES = Path(__file__).resolve().parent / "reference_scores.csv"
 
 
@@ -66,8 +66,8 @@ def welch_ci(x: np.ndarray, y: np.ndarray, level: float = 0.95) -> tuple[float, 
         return float("nan"), float("nan")
     vx, vy = x.var(ddof=1) / len(x), y.var(ddof=1) / len(y)
     diff = x.mean() - y.mean()
-    if vx + vy == 0:  # every run of both arms alike: no spread to scale by
-        return float(diff), float(diff)
+    if vx + vy == 0:  # every run of both arms alike: no spread to scale by, so no interval
+        return float("nan"), float("nan")
     df = (vx + vy) ** 2 / (vx**2 / (len(x) - 1) + vy**2 / (len(y) - 1))
     half = student_t.ppf(0.5 + level / 2, df) * np.sqrt(vx + vy)
     return float(diff - half), float(diff + half)
@@ -144,14 +144,14 @@ def probability_of_improvement(x: np.ndarray, y: np.ndarray):
 
 
 def too_few(*counts: int) -> str:
-    """The reason an interval is left blank, or "" when every count is at least MIN_RUNS."""
+    """The reason an interval is left blank, or "" when every count is at least MIN_RUNS_INTERVAL."""
     low = min(counts) if counts else 0
-    return f"blank: {low} runs (< {MIN_RUNS})" if low < MIN_RUNS else ""
+    return f"blank: {low} runs (< {MIN_RUNS_INTERVAL})" if low < MIN_RUNS_INTERVAL else ""
 
 
 def summary_table(finals: pd.DataFrame) -> pd.DataFrame:
     """Per task and algorithm: complete runs, the range of their last steps, mean, sd, IQM, the
-    mean's 95% Student t interval and the IQM's 95% percentile bootstrap (blank below MIN_RUNS
+    mean's 95% Student t interval and the IQM's 95% percentile bootstrap (blank below MIN_RUNS_INTERVAL
     runs). The mean's bootstrap interval covered its mean in 85-89% of simulated 5-run arms, the
     t interval in 93-96%; the IQM has no such interval, so its bootstrap reads as narrow."""
     rows = []
@@ -195,7 +195,7 @@ def common_tasks(finals: pd.DataFrame) -> list[str]:
 
 def aggregate_table(finals: pd.DataFrame, refs: pd.DataFrame | None = None) -> tuple[pd.DataFrame, list[str]]:
     """Across the common tasks on normalised scores: mean of per-task means and IQM, each with a
-    task-stratified 95% interval (blank where a task has fewer than MIN_RUNS runs); and the tasks."""
+    task-stratified 95% interval (blank where a task has fewer than MIN_RUNS_INTERVAL runs); and the tasks."""
     scores = normalised(finals, refs)
     tasks = common_tasks(scores)
     rows = []

@@ -1,15 +1,18 @@
 """docs/VALIDATION.md: pairs of implementations at a budget where agents learn, each with a verdict.
 
-The pairs and each task's learning threshold are data, in sweeps/grids/validate.yaml. For each
-task and pair, over complete runs only: the final return (mean of a run's last 10% of
-evaluations), the area under its learning curve (mean return over training, trapezoids), the
-difference of each between the two arms with Welch's 95% t interval (stats.welch_ci), and a
-verdict:
-- "did not learn": every run of both arms ends below the task's threshold;
-- "<arm> did not learn": every run of that arm does, and not of the other;
-- "too few runs": an arm has one run, so no interval;
-- else by the final-return interval: "ours worse" (below 0), "ours better" (above 0), or
-  "indistinguishable".
+The pairs, each task's learning threshold, and (sweeps/grids/validate-100k.yaml) an equivalence
+margin and a published curve are data in the grid file. For each task and pair, over complete runs
+only: the final return (mean of a run's last 10% of evaluations), the area under its learning
+curve, the difference of each between the two arms with Welch's 95% t interval (stats.welch_ci),
+and a verdict (`verdict`):
+- "did not learn": every run of both arms ends below the task's threshold ("<arm> did not learn":
+  every run of that arm does, and not of the other);
+- "too few runs": an arm has fewer than MIN_RUNS_PAIR runs; "no spread": no interval to judge by;
+- "equivalent" (a grid with a margin): the 90% Welch interval lies inside +-margin x the reference
+  arm's mean final return (two one-sided tests at 5%);
+- "ours worse" / "ours better": the 95% interval excludes 0;
+- otherwise "not shown equal with n runs" (a margin: with the runs an arm the measured spread would
+  need) or "not shown different with n runs" (no margin).
 """
 from __future__ import annotations
 
@@ -23,22 +26,40 @@ import yaml
 
 from . import stats
 from .load import complete_runs, copy_record, load_runs, versions_words
-from .report import markdown, replace_marked
+from .pages import markdown, replace_marked
 
 GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "validate.yaml"
 # the generated part of docs/VALIDATION.md; text outside the markers is hand-written and kept
 BEGIN, END = "<!-- validation:begin -->", "<!-- validation:end -->"
 
 
+MIN_RUNS_PAIR = 3  # an arm's complete runs below which a pair is not judged
+
+
 def read_grid(path: Path = GRID) -> tuple[list[tuple[str, str]], dict[str, float]]:
-    """(ours, reference) pairs and {task: learning threshold} of the validation grid."""
+    """(ours, reference) pairs and {task: learning threshold} of a validation grid."""
     grid = yaml.safe_load(Path(path).read_text())
     return [tuple(p) for p in grid["pairs"]], {k: float(v) for k, v in grid["learning_threshold"].items()}
 
 
+def runs_needed(x: np.ndarray, y: np.ndarray, bound: float, level: float = 0.90, most: int = 1000) -> int | None:
+    """Runs an arm for the `level` Welch interval of the difference to fit inside +-bound, at the
+    measured difference and spread (the df of equal arms, 2n - 2, Welch's largest); None where the
+    measured difference is itself outside it."""
+    diff = abs(x.mean() - y.mean())
+    if diff >= bound:
+        return None
+    spread = x.var(ddof=1) + y.var(ddof=1)
+    for n in range(2, most + 1):
+        half = stats.student_t.ppf(0.5 + level / 2, 2 * n - 2) * np.sqrt(spread / n)
+        if diff + half < bound:
+            return n
+    return None
+
+
 def verdict(x: np.ndarray, y: np.ndarray, threshold: float, ours: str, theirs: str,
-            lo: float, hi: float) -> str:
-    """The pair's verdict; learning is judged before any difference."""
+            margin: float | None = None) -> str:
+    """The pair's verdict; learning is judged before any difference (the module's docstring)."""
     ours_learned, theirs_learned = bool((x >= threshold).any()), bool((y >= threshold).any())
     if not ours_learned and not theirs_learned:
         return "did not learn"
@@ -46,16 +67,30 @@ def verdict(x: np.ndarray, y: np.ndarray, threshold: float, ours: str, theirs: s
         return f"{ours} did not learn"
     if not theirs_learned:
         return f"{theirs} did not learn"
+    n = min(len(x), len(y))
+    if n < MIN_RUNS_PAIR:
+        return f"too few runs ({MIN_RUNS_PAIR} an arm needed)"
+    lo, hi = stats.welch_ci(x, y)
     if np.isnan(lo):
-        return "too few runs (2 an arm needed)"
+        return "no spread: undecided"
+    if margin is not None:
+        bound = margin * abs(y.mean())
+        lo90, hi90 = stats.welch_ci(x, y, 0.90)
+        if -bound < lo90 and hi90 < bound:
+            return f"equivalent (within +-{bound:.0f})"
     if hi < 0:
         return "ours worse"
     if lo > 0:
         return "ours better"
-    return "indistinguishable"
+    if margin is None:
+        return f"not shown different with {n} runs"
+    need = runs_needed(x, y, margin * abs(y.mean()))
+    return (f"not shown equal with {n} runs (about {need} an arm needed)" if need
+            else f"not shown equal with {n} runs (the measured difference is outside the margin)")
 
 
-def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dict) -> pd.DataFrame:
+def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dict,
+               margin: float | None = None) -> pd.DataFrame:
     rows = []
     for env in sorted(finals["env"].unique()):
         threshold = thresholds.get(env)
@@ -71,89 +106,150 @@ def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dic
                          "learned": f"{int((x >= threshold).sum())} / {int((y >= threshold).sum())}",
                          "threshold": threshold, "ours_final": x.mean(), "ref_final": y.mean(),
                          "final_diff": x.mean() - y.mean(), "final_ci": f"[{lo:.0f}, {hi:.0f}]",
+                         "final_ci90": "[{:.0f}, {:.0f}]".format(*stats.welch_ci(x, y, 0.90)),
                          "ours_auc": ax.mean(), "ref_auc": ay.mean(),
                          "auc_diff": ax.mean() - ay.mean(), "auc_ci": f"[{auc_lo:.0f}, {auc_hi:.0f}]",
-                         "verdict": verdict(x, y, threshold, ours, theirs, lo, hi)})
+                         "verdict": verdict(x, y, threshold, ours, theirs, margin)})
     return pd.DataFrame(rows)
 
 
-def pair_figures(df: pd.DataFrame, out: Path, pairs=None, thresholds=None) -> list[Path]:
+def published_points(df: pd.DataFrame, published: dict, window: float) -> pd.DataFrame:
+    """Each run of an arm with a published curve (finished or not), at each published step: the
+    mean of its evaluations within +-window steps, and where that lies against the published band."""
+    rows = []
+    for algo, tasks in (published or {}).items():
+        for env, points in tasks.items():
+            runs = df[(df["algo"] == algo) & (df["env"] == env)]
+            for seed, run in runs.groupby("seed"):
+                reached = int(run["step"].max())
+                for p in points:
+                    near = run[(run["step"] - p["step"]).abs() <= window]["return_mean"]
+                    got = near.mean() if reached >= p["step"] and len(near) else np.nan
+                    where = ("not reached" if np.isnan(got) else "below" if got < p["low"]
+                             else "above" if got > p["high"] else "inside")
+                    rows.append({"algo": algo, "env": env, "seed": int(seed), "status": run["status"].iloc[0],
+                                 "last_step": reached, "step": int(p["step"]),
+                                 "published": f"{p['mean']:.0f} [{p['low']:.0f}, {p['high']:.0f}]",
+                                 "ours": got, "where": where})
+    return pd.DataFrame(rows)
+
+
+def pair_figures(df: pd.DataFrame, out: Path, pairs, thresholds, profile: str = "validate",
+                 published: dict | None = None) -> list[Path]:
     """One learning-curve figure per task: a panel per pair, mean +/- one sd over seeds, and the
-    task's learning threshold as a dotted line."""
+    task's learning threshold as a dotted line; an arm with a published curve gets a panel of its own
+    with the published means and their band."""
     from . import figures as fig_lib
     plt = fig_lib.plt
-    if pairs is None:
-        pairs, thresholds = read_grid()
     written = []
     for env in sorted(df["env"].unique()):
-        fig, axes = plt.subplots(1, len(pairs), figsize=(3.6 * len(pairs) + 0.6, 3.4), squeeze=False)
+        panels = [(ours, theirs) for ours, theirs in pairs]
+        curves = [(algo, tasks[env]) for algo, tasks in (published or {}).items() if env in tasks]
+        fig, axes = plt.subplots(1, len(panels) + len(curves), figsize=(3.6 * (len(panels) + len(curves)) + 0.6, 3.4),
+                                 squeeze=False)
         handles = []
-        for ax, (ours, theirs) in zip(axes[0], pairs):
+        for ax, (ours, theirs) in zip(axes[0], panels):
             handles += fig_lib.draw_panel(ax, df, env, [ours, theirs])
             if env in thresholds:
                 ax.axhline(thresholds[env], color="gray", ls=":", lw=1)
             ax.set_title(f"{ours} against {theirs}", fontsize=9)
+        for ax, (algo, points) in zip(axes[0][len(panels):], curves):
+            handles += fig_lib.draw_panel(ax, df, env, [algo])
+            steps = [p["step"] for p in points]
+            ax.errorbar(steps, [p["mean"] for p in points],
+                        yerr=[[p["mean"] - p["low"] for p in points], [p["high"] - p["mean"] for p in points]],
+                        fmt="ks", ms=4, capsize=3, lw=1)
+            ax.set_title(f"{algo} against the published curve (squares, +-1 sd)", fontsize=9)
         axes[0][0].set_ylabel("average return")
         bottom = fig_lib.shared_legend(fig, handles, ncol=3)
-        fig.suptitle(f"Validation, {env} (validate profile): {fig_lib.band_words(df[df['env'] == env], 1)}\n"
+        fig.suptitle(f"Validation, {env} ({profile} profile): {fig_lib.band_words(df[df['env'] == env], 1)}\n"
                      "dotted horizontal: the learning threshold", fontsize=10)
         fig.tight_layout(rect=(0, bottom, 1, 1))
-        written += fig_lib.save(fig, Path(out), f"validate-{env}")
+        written += fig_lib.save(fig, Path(out), f"{profile}-{env}")
     return written
 
 
-def write(results: Path, out: Path, command: str, figures_dir: Path | None = None) -> str:
-    pairs, thresholds = read_grid()
-    df = load_runs(results, "validate")
+# what each validation profile's pairs are, for the generated section's opening line
+ABOUT = {
+    "validate": "Each pair is run at 30k steps on Hopper-v5 and HalfCheetah-v5 with the two-net actor and the "
+                "profile's warm-up. `sac-ref` and `sb3-sac` are one algorithm (squashed policy, alpha tuned "
+                "toward -|A|, no added noise), as are `td3-ref` and `sb3-td3` (target actor at tau 0.005, noise "
+                "0.1); `sac` against `sac-ref` measures what the paper's settings change, and `mave-lin` against "
+                "`sac` what MAVE adds.",
+    "validate-100k": "Each pair is run at 100k steps on Hopper-v5 and HalfCheetah-v5, `sac-ref` and `sb3-sac` with "
+                     "SB3's actor and rl-zoo's learning_starts of 10,000; `mbpo-ref` is held against MBPO's "
+                     "published Hopper curve.",
+}
+
+
+def markers(profile: str) -> tuple[str, str]:
+    """The generated section of one validation profile in docs/VALIDATION.md."""
+    if profile == "validate":
+        return BEGIN, END
+    return f"<!-- validation:{profile}:begin -->", f"<!-- validation:{profile}:end -->"
+
+
+def write(results: Path, out: Path, command: str, figures_dir: Path | None = None,
+          profile: str = "validate", grid: Path = GRID) -> str:
+    spec = yaml.safe_load(Path(grid).read_text())
+    pairs, thresholds = read_grid(grid)
+    margin, published = spec.get("margin"), spec.get("published") or {}
+    df = load_runs(results, profile)
     done = complete_runs(df)
     finals = stats.final_returns(done)
-    table = comparison(finals, stats.curve_areas(done), pairs, thresholds)
+    table = comparison(finals, stats.curve_areas(done), pairs, thresholds, margin)
+    points = published_points(df, published, float(spec.get("published_window", 2500)))
     counts = df.groupby(["algo", "env"])["seed"].nunique().rename("runs").reset_index()
     states = df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
-    if figures_dir is not None and not done.empty:
-        pair_figures(done, figures_dir, pairs, thresholds)
+    if figures_dir is not None and not df.empty:
+        pair_figures(df if published else done, figures_dir, pairs, thresholds, profile, published)
     shown = ["env", "ours", "reference", "runs", "learned", "ours_final", "ref_final", "final_diff",
-             "final_ci", "ours_auc", "ref_auc", "auc_diff", "auc_ci", "verdict"]
+             "final_ci"] + (["final_ci90"] if margin is not None else []) + [
+             "ours_auc", "ref_auc", "auc_diff", "auc_ci", "verdict"]
+    rule = (f"Verdicts: the rule above, margin +-{margin:.0%} of the reference arm's mean final return."
+            if margin is not None else
+            "Intervals: Welch's 95% t interval of the difference of means; with 3 runs an arm it is wide, so "
+            "\"not shown different\" says the runs cannot tell the two apart, not that they are alike.")
+    begin, end = markers(profile)
     text = "\n".join([
-        BEGIN, "",
-        f"Made by `{command}` on a {platform.machine()} machine with 2 cores, two runs at a time, one "
-        "torch thread a run (sweeps/grids/validate.yaml, sweeps/profiles/validate.yaml).",
-        "Versions (from the runs' config.json): "
-        + versions_words(results) + ".", "",
-        "Each pair is run at 30k steps on Hopper-v5 and HalfCheetah-v5. `sac-ref` and `sb3-sac` are one "
-        "algorithm (squashed policy, alpha tuned toward -|A|, no added noise), as are `td3-ref` and "
-        "`sb3-td3` (target actor at tau 0.005, noise 0.1); `sac` against `sac-ref` measures what the "
-        "paper's settings change, and `mave-lin` against `sac` what MAVE adds.", "",
-        "Final: the mean return of a run's last 10% of evaluations. AUC: " + stats.AUC_WORDS + " Intervals: Welch's 95% t interval of the "
-        "difference of means (a percentile bootstrap gives about 20% false verdicts at 3 runs an arm; "
-        "Welch's keeps near 5%); with 3 runs an arm it is wide, so \"indistinguishable\" says the "
-        "runs cannot tell the two apart, not that they are alike. `learned`: runs at or above the "
-        "task's learning threshold (Hopper-v5 "
-        f"{thresholds.get('Hopper-v5', float('nan')):.0f}, HalfCheetah-v5 "
-        f"{thresholds.get('HalfCheetah-v5', float('nan')):.0f}), fixed in the grid file before the runs. "
-        "Only complete runs count.", "",
-        markdown(table[shown], 1) if not table.empty else "(no pair has complete runs on both sides)", "",
+        begin, "",
+        f"Made by `{command}` from the runs of profile `{profile}` (sweeps/grids/{Path(grid).name}, "
+        f"sweeps/profiles/{profile}.yaml). Versions (from the runs' config.json): "
+        + versions_words(results / profile) + ".", "",
+        ABOUT.get(profile, ""), "",
+        "Final: the mean return of a run's last 10% of evaluations. AUC: " + stats.AUC_WORDS + " " + rule +
+        " `learned`: runs at or above the task's learning threshold (" +
+        ", ".join(f"{env} {v:.0f}" for env, v in sorted(thresholds.items())) +
+        "), fixed in the grid file before the runs. Only complete runs count in a pair.", "",
+        markdown(table[shown], 1) if not table.empty else "(no pair has complete runs on both sides yet)", "",
+        *(["Against the published curve (every run, finished or not):", "",
+           markdown(points, 0) if not points.empty else "(no run yet)", ""] if published else []),
         f"Runs found: {', '.join(f'{n} {s}' for s, n in sorted(states.items())) or 'none'}.", "",
-        "## Per algorithm (complete runs)", "", markdown(stats.summary_table(finals), 1), "",
-        "## Runs per algorithm and task (all states)", "", markdown(counts), "", END])
-    replace_marked(out, BEGIN, END, text, head="# Validation: our implementations against outside references\n")
+        "Per algorithm (complete runs):", "", markdown(stats.summary_table(finals), 1) if not finals.empty else "(none)", "",
+        end])
+    replace_marked(out, begin, end, text, head="# Validation: our implementations against outside references\n")
     return text
 
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(prog="python -m analysis.validation")
     p.add_argument("--results", default="results")
+    p.add_argument("--profile", default="validate", help="validate (30k steps) or validate-100k")
     p.add_argument("--out", default="docs/VALIDATION.md")
-    p.add_argument("--command", default="make validate")
+    p.add_argument("--command", default=None)
     p.add_argument("--figures", default="paper_figures/validate")
     p.add_argument("--record", default=None, help="copy the runs' eval.csv, config.json, DONE here")
     args = p.parse_args(argv)
     results = Path(args.results)
-    if not (results / "validate").is_dir():
-        raise SystemExit(f"error: no validate runs under {results}; run make validate first")
-    print(write(results, Path(args.out), args.command, Path(args.figures)))
+    grid = GRID.parent / f"{args.profile}.yaml"
+    if not grid.exists():
+        raise SystemExit(f"error: no validation grid {grid.name}; choose --profile validate or validate-100k")
+    if not (results / args.profile).is_dir():
+        raise SystemExit(f"error: no {args.profile} runs under {results}; run make {args.profile} first")
+    command = args.command or f"make {args.profile}"
+    print(write(results, Path(args.out), command, Path(args.figures), args.profile, grid))
     if args.record:
-        print(f"copied {copy_record(results, Path(args.record), 'validate')} runs into {args.record}")
+        print(f"copied {copy_record(results, Path(args.record), args.profile)} runs into {args.record}")
 
 
 if __name__ == "__main__":

@@ -152,6 +152,6 @@ def reference_lines(pairs: list[tuple[dict, dict]], controls: list[dict]) -> lis
 
 def write(path: Path, section: str, start: str = START, end: str = END) -> None:
     """Replace the measured section of `path` (between `start` and `end`), keeping the hand-written
-    text around it (analysis.report.replace_marked)."""
-    from analysis.report import replace_marked
+    text around it (analysis.pages.replace_marked)."""
+    from analysis.pages import replace_marked
     replace_marked(path, start, end, section, head="# Benchmarks\n")

@@ -26,7 +26,7 @@ def add_sweep_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", default=None, help="dask scheduler address, e.g. tcp://host:8786")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--results", default="results")
-    p.add_argument("--figures", default="paper_figures")
+    p.add_argument("--figures", default=None, help="default: <results>/<profile>/figures")
     p.add_argument("--cluster", default=None, choices=["slurm"],
                    help="start Dask workers as batch jobs (needs pip install -e '.[cluster]')")
     p.add_argument("--cluster-jobs", type=int, default=1, help="batch jobs to start")
@@ -81,7 +81,7 @@ def sweep(grid: str, args) -> None:
             cluster.close()
     status = runner.report(outcomes)
     from analysis.report import main as render
-    render(["--results", str(results), "--figures", args.figures, "--profile", args.profile])
+    render(["--results", str(results), "--profile", args.profile] + (["--figures", args.figures] if args.figures else []))
     sys.exit(status)
 
 
@@ -252,7 +252,7 @@ def main(argv: list[str] | None = None) -> None:
     p_std.add_argument("runs", nargs="+", metavar="RUN_DIR")
     p_fig = sub.add_parser("figures", help="draw every figure from the CSVs there are; trains nothing")
     p_fig.add_argument("--results", default="results")
-    p_fig.add_argument("--figures", default="paper_figures")
+    p_fig.add_argument("--figures", default=None, help="default: <results>/<profile>/figures")
     p_fig.add_argument("--profile", default=None)
     args = parser.parse_args(argv)
 
@@ -270,7 +270,7 @@ def main(argv: list[str] | None = None) -> None:
         return std_forces(args.runs)
     if args.verb == "figures":
         from analysis.report import main as render
-        render(["--results", args.results, "--figures", args.figures]
+        render(["--results", args.results] + (["--figures", args.figures] if args.figures else [])
                + (["--profile", args.profile] if args.profile else []))
         return
     try:

@@ -323,12 +323,12 @@ def test_validation_verdicts_can_say_same_worse_better_and_did_not_learn(tmp_pat
     validation_runs(tmp_path, ("mave-lin", "sac"), [150.0, 160.0, 170.0], [155.0, 165.0, 175.0],
                     env="HalfCheetah-v5")  # both below HalfCheetah's threshold (500)
     found = verdicts(tmp_path)
-    assert found[("Hopper-v5", "sac-ref", "sb3-sac")] == "indistinguishable"
+    assert found[("Hopper-v5", "sac-ref", "sb3-sac")] == "not shown different with 5 runs"
     assert found[("Hopper-v5", "td3-ref", "sb3-td3")] == "ours worse"
     text = (tmp_path / "VALIDATION.md").read_text()
     assert "| HalfCheetah-v5 | mave-lin | sac |" in text
     cheetah = next(line for line in text.splitlines() if line.startswith("| HalfCheetah-v5 | mave-lin | sac |"))
-    assert cheetah.rstrip(" |").endswith("did not learn") and "indistinguishable" not in cheetah
+    assert cheetah.rstrip(" |").endswith("did not learn") and "not shown" not in cheetah
 
 
 def test_validation_names_the_arm_that_did_not_learn_and_counts_complete_runs_only(tmp_path):
@@ -356,15 +356,54 @@ def test_welch_interval_matches_scipys_test_and_covers_the_truth():
     x, y = rng.normal(10, 1, 50), rng.normal(8, 1, 50)
     lo, hi = stats.welch_ci(x, y)
     assert lo < 2 < hi and hi - lo < 1.5
-    assert stats.welch_ci(np.full(3, 5.0), np.full(3, 2.0)) == (3.0, 3.0)  # no spread at all
+    # no spread at all: no interval, so nothing is decided by it
+    assert all(np.isnan(stats.welch_ci(np.full(3, 5.0), np.full(3, 2.0))))
+    from analysis.claims import CLAIMS, verdict
+    assert verdict(CLAIMS["1"], 1, *stats.welch_ci(np.full(3, 5.0), np.full(3, 2.0))) == "undecided at this budget"
+    assert verdict(CLAIMS["7"], -1, *stats.welch_ci(np.full(3, 1.0), np.full(3, 2.0))) == "not reproduced"
     assert all(np.isnan(stats.welch_ci(np.array([1.0]), y))) and all(np.isnan(stats.t_ci(np.array([1.0]))))
 
 
 def test_one_run_an_arm_gets_no_difference_verdict():
     from analysis import validation
     x, y = np.array([400.0]), np.array([500.0])
-    lo, hi = stats.welch_ci(x, y)
-    assert validation.verdict(x, y, 300.0, "sac", "sb3-sac", lo, hi) == "too few runs (2 an arm needed)"
+    assert validation.verdict(x, y, 300.0, "sac", "sb3-sac") == "too few runs (3 an arm needed)"
+    assert validation.verdict(np.full(3, 400.0), np.full(3, 400.0), 300.0, "sac", "sb3-sac") == "no spread: undecided"
+
+
+def test_equivalence_rule_can_say_equivalent_different_and_how_many_runs():
+    """The 100k rule: the 90% Welch interval inside +-20% of the reference's mean is `equivalent`;
+    a 95% interval off 0 is a difference; else the runs an arm the spread would need."""
+    from scipy.stats import t as student_t
+
+    from analysis import validation
+    ref = np.array([950.0, 1000.0, 1050.0, 980.0, 1020.0])
+    assert validation.verdict(ref + 5, ref, 300.0, "a", "b", 0.2) == "equivalent (within +-200)"
+    assert validation.verdict(ref - 400, ref, 300.0, "a", "b", 0.2) == "ours worse"
+    wide = np.array([300.0, 1700.0, 600.0, 1400.0, 1000.0])
+    got = validation.verdict(wide, ref, 300.0, "a", "b", 0.2)
+    need = validation.runs_needed(wide, ref, 200.0)
+    assert got == f"not shown equal with 5 runs (about {need} an arm needed)" and need > 5
+    # at `need` runs an arm the 90% interval's half-width fits inside the margin, one fewer does not
+    spread = wide.var(ddof=1) + ref.var(ddof=1)
+    half = lambda n: student_t.ppf(0.95, 2 * n - 2) * np.sqrt(spread / n)  # noqa: E731
+    assert half(need) < 200 <= half(need - 1)
+    far = np.array([1300.0, 1350.0, 1150.0, 1450.0, 950.0])  # measured difference (240) beyond the margin
+    assert validation.runs_needed(far, ref, 200.0) is None
+
+
+def test_a_run_against_a_published_curve_is_inside_below_above_or_not_reached(tmp_path):
+    from analysis import validation
+    from analysis.load import load_runs
+    steps = list(range(1000, 76000, 1000))
+    write_run(tmp_path, "mbpo-ref", "Hopper-v5", 0, steps, [2000.0 if s < 60000 else 3600.0 for s in steps],
+              profile="validate-100k", done=False)
+    published = {"mbpo-ref": {"Hopper-v5": [{"step": 50000, "mean": 1800, "low": 1200, "high": 2300},
+                                            {"step": 75000, "mean": 3050, "low": 2500, "high": 3200},
+                                            {"step": 100000, "mean": 3300, "low": 3100, "high": 3400}]}}
+    got = validation.published_points(load_runs(tmp_path, "validate-100k"), published, 2500)
+    assert got["where"].tolist() == ["inside", "above", "not reached"]
+    assert got["ours"].iloc[0] == 2000.0 and got["last_step"].iloc[0] == 75000
 
 
 def null_verdicts(interval, draw, n=(3, 3), trials=2000, shift=0.0):
@@ -461,7 +500,7 @@ def test_validation_keeps_the_hand_written_text_around_its_section(tmp_path):
     write(tmp_path, doc, "make validate")
     text = doc.read_text()
     assert "old table" not in text and "intro" in text and "## What the verdicts mean\nkept" in text
-    assert text.count(BEGIN) == 1 and "indistinguishable" in text
+    assert text.count(BEGIN) == 1 and "not shown different" in text
 
 
 def test_panel_layout_flags_unfinished_runs_and_draws_no_band_from_one_seed():

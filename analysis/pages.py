@@ -1,0 +1,37 @@
+"""The generated parts of the docs pages: a table as Markdown, and a marked section put in place."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+
+def markdown(df: pd.DataFrame, digits: int = 1) -> str:
+    """A DataFrame as a GitHub Markdown table (pandas' to_markdown needs tabulate)."""
+    def cell(v):
+        if isinstance(v, tuple):
+            return "[" + ", ".join(cell(x) for x in v) + "]"
+        if isinstance(v, (float, np.floating)):
+            return "" if np.isnan(v) else f"{v:.{digits}f}"
+        return str(v)
+    lines = ["| " + " | ".join(df.columns) + " |", "|" + "---|" * len(df.columns)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join(lines)
+
+
+def replace_marked(doc: Path, begin: str, end: str, section: str, head: str = "") -> None:
+    """Put `section` (which starts with `begin` and ends with `end`) in place of the marked part of
+    `doc`, keeping the hand-written text around it; appended, after `head` for a new file, where
+    there is none. Written to a temporary file and renamed."""
+    doc = Path(doc)
+    old = doc.read_text() if doc.exists() else head
+    if begin in old and end in old:
+        before, rest = old.split(begin, 1)
+        whole = before + section + rest.split(end, 1)[1]
+    else:
+        whole = old.rstrip("\n") + ("\n\n" if old.strip() else "") + section + "\n"
+    doc.parent.mkdir(parents=True, exist_ok=True)
+    tmp = doc.with_suffix(".tmp")
+    tmp.write_text(whole)
+    tmp.replace(doc)

@@ -1,4 +1,4 @@
-# The user interface of the harness (DESIGN.md section 2).
+# The user interface of the harness (the README's commands).
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv

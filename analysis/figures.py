@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 TASKS = ["Ant-v5", "HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Humanoid-v5"]
-# both readings of k (DESIGN 6.1): k = t/T1 (mave-lin*) solid, the literal 1 - eta^t (mave*) dashed
+# both readings of k (docs/REPRODUCTION.md 1): k = t/T1 (mave-lin*) solid, the literal 1 - eta^t (mave*) dashed
 FIGURE2 = ["mave-lin", "mave", "mave-lin-offline", "mave-offline", "sac", "td3", "brac", "mbpo"]
 FIGURE2_REF = ["mave-lin", "mave", "sac-ref", "td3-ref", "brac", "mbpo-ref"]
 FIGURE4 = ["mave-lin", "mave-lin-r", "mave-lin-p", "mave-lin-q", "mave", "mave-r", "mave-p", "mave-q"]

@@ -2,7 +2,7 @@
 
 Each run carries its identity (profile, algo, env, seed, decided by `run_identity` alone), its
 state (`complete` with DONE, `failed` with error.txt, else `running`) and what its config.json
-says of T1 and its budget, so statistics can count complete runs only (DESIGN 8).
+says of T1 and its budget, so statistics can count complete runs only (docs/DESIGN.md "Reliability").
 """
 from __future__ import annotations
 
@@ -21,11 +21,11 @@ import numpy as np
 import pandas as pd
 from pandas.api.types import union_categoricals
 
-# DESIGN.md section 4; tests/test_analysis.py checks it against the writer's list.
+# docs/USAGE.md "What a run writes"; tests/test_analysis.py checks it against the writer's list.
 COLUMNS = ["algo", "env", "seed", "step", "phase", "return_mean", "return_std", "return_min",
            "return_max", "length_mean", "k", "q_bias", "model_state_mse", "model_reward_mse",
            "critic_loss", "actor_loss", "wall_time_s", "sps", "policy_std"]
-# the columns before policy_std was added (issue 10): such a file is named as old, not as corrupt
+# the columns before policy_std was added: such a file is named as old, not as corrupt
 OLD_COLUMNS = COLUMNS[:-1]
 STRINGS = ("algo", "env", "phase")  # categorical columns: cheap to concatenate and to group by
 NUMERIC = [c for c in COLUMNS if c not in STRINGS]
@@ -46,12 +46,12 @@ def check_columns(header: list[str]) -> None:
     if header == COLUMNS:
         return
     if header == OLD_COLUMNS:
-        raise ValueError("written by an older harness, without the policy_std column (DESIGN 4); "
+        raise ValueError("written by an older harness, without the policy_std column (docs/USAGE.md "What a run writes"); "
                          "rerun it, or append an empty policy_std column to draw it")
     missing = [c for c in COLUMNS if c not in header]
     extra = [c for c in header if c not in COLUMNS]
     parts = ([f"missing {', '.join(missing)}"] if missing else []) + ([f"extra {', '.join(extra)}"] if extra else [])
-    raise ValueError("columns are not DESIGN 4's: " + ("; ".join(parts) if parts else
+    raise ValueError("columns are not docs/USAGE.md "What a run writes"'s: " + ("; ".join(parts) if parts else
                                                         "the right names in another order"))
 
 
@@ -123,7 +123,7 @@ def read_all(paths: list[Path]) -> list[RunTable | str]:
 
 
 def run_identity(path: Path, results: Path) -> tuple[str, str, str, int] | None:
-    """(profile, algo, env, seed) of an eval.csv from DESIGN 4's layout
+    """(profile, algo, env, seed) of an eval.csv from docs/USAGE.md "What a run writes"'s layout
     <profile>/<algo>/<env>/seed_<n>/eval.csv; RESULTS may be the profile's own folder.
     None for a file outside that layout."""
     results = Path(results)
@@ -146,7 +146,7 @@ def run_state(folder: Path) -> str:
 
 
 def complete_runs(df: pd.DataFrame) -> pd.DataFrame:
-    """The rows of complete runs (DONE written), the only ones statistics use (DESIGN 8)."""
+    """The rows of complete runs (DONE written), the only ones statistics use (docs/DESIGN.md "Reliability")."""
     return df[df["status"] == "complete"] if "status" in df else df
 
 

@@ -32,7 +32,7 @@ def choose_profile(results: Path, profile: str | None) -> str:
 
 
 def exit_on_bad_input(fn, *args) -> object:
-    """fn(*args), or one `error:` line and exit 2 where it raises ValueError (DESIGN 8)."""
+    """fn(*args), or one `error:` line and exit 2 where it raises ValueError (docs/DESIGN.md "Reliability")."""
     try:
         return fn(*args)
     except ValueError as err:

@@ -1,4 +1,4 @@
-"""BRAC, on-line, as the paper describes it (Section 6, DESIGN 6.14): SAC plus
+"""BRAC, on-line, as the paper describes it (Section 6, docs/REPRODUCTION.md 14): SAC plus
 alpha_d * KL(pi_theta || pi_old) in the actor loss, pi_old a lagged copy of the actor.
 
 `brac_variant=value` is BRAC-v as Wu et al. (2019) publish it: the penalty in the critic target

@@ -1,4 +1,4 @@
-"""MBPO-style baseline (Janner et al., 2019) on the shared core (DESIGN 6.15, 6.18).
+"""MBPO-style baseline (Janner et al., 2019) on the shared core (docs/REPRODUCTION.md 15, 6.18).
 
 A probabilistic ensemble of Gaussian nets, retrained every `mbpo_train_every` env steps on
 the replay buffer with a holdout set and early stopping; short branched rollouts from buffer

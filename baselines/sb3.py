@@ -101,7 +101,7 @@ def build_model(cfg: Config, env):
 
 
 class SB3Run:
-    """One SB3 run writing DESIGN 4's files; the same interface as mave.loop.Trainer."""
+    """One SB3 run writing docs/USAGE.md "What a run writes"'s files; the same interface as mave.loop.Trainer."""
 
     def __init__(self, cfg: Config, run_dir: Path):
         torch.set_num_threads(1)

@@ -1,5 +1,5 @@
 """TD3 (Fujimoto et al., 2018) on the shared core: deterministic actor, clipped double-Q,
-target policy smoothing, delayed actor and target updates (DESIGN 6.16)."""
+target policy smoothing, delayed actor and target updates (docs/REPRODUCTION.md 16)."""
 from __future__ import annotations
 
 import torch

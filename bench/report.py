@@ -9,7 +9,7 @@ from importlib import metadata
 from pathlib import Path
 
 # (ours, reference, the least ours / reference in steps/s the project asks for (one number, or one
-# per task), how it is put); issue 23 asks 1.1x SBX on Hopper-v5, 1.0x on Humanoid-v5, 1.5x SB3
+# per task), how it is put); the goals: 1.1x SBX on Hopper-v5, 1.0x on Humanoid-v5, 1.5x SB3
 PAIRS = [("sac", "sac-eager", None, ""), ("sac", "sbx-sac", {"Hopper-v5": 1.1, "Humanoid-v5": 1.0}, ">= {}"),
          ("sac", "sb3-sac", 1.5, ">= {}"), ("td3", "sb3-td3", 1.3, ">= {}"), ("mave", "sac", 1 / 1.9, "time <= 1.9x"),
          ("mbpo", "sac", None, ""), ("mbpo-ref", "sac", None, "")]

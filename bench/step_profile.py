@@ -1,4 +1,4 @@
-"""Where one training step's time goes: the real Trainer, its parts timed by wrappers (issue 23).
+"""Where one training step's time goes: the real Trainer, its parts timed by wrappers.
 
 `python -m bench.step_profile` builds the run `make bench` times (paper profile, one torch thread,
 `--warmup` random steps, then twice `--steps` steps), wraps the parts of one environment step in

@@ -101,7 +101,7 @@ class ActorCritic:
         return lambda obs: self.act(obs, deterministic=False)
 
     def evaluation_policy(self):
-        """The deterministic policy as a NumPy function, its weights copied now (DESIGN 6.11)."""
+        """The deterministic policy as a NumPy function, its weights copied now (docs/REPRODUCTION.md 11)."""
         return self.actor.numpy_mode()
 
     def evaluation_sampler(self, rng: np.random.Generator):
@@ -237,16 +237,16 @@ class ActorCritic:
 
     @torch.no_grad()
     def next_action(self, s_next: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """a' ~ pi_theta'(.|s') and its log-prob, at the real next state (DESIGN 6.3)."""
+        """a' ~ pi_theta'(.|s') and its log-prob, at the real next state (docs/REPRODUCTION.md 3)."""
         return self.actor_target.sample(s_next)
 
     @torch.no_grad()
     def policy_std(self, obs: np.ndarray) -> float | None:
-        """Mean std of the stochastic policy over these states (DESIGN 4's policy_std)."""
+        """Mean std of the stochastic policy over these states (docs/USAGE.md "What a run writes"'s policy_std)."""
         s = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
         return float(self.actor.distribution(s)[1].mean())
 
-    # model errors for the CSV (DESIGN 4); model-free agents have none
+    # model errors for the CSV (docs/USAGE.md "What a run writes"); model-free agents have none
     def model_errors(self, s, a, r, s_next) -> tuple[float, float] | None:
         return None
 
@@ -281,7 +281,7 @@ class MAVE(ActorCritic):
         self.reward = RewardModel(obs_dim, act_dim, cfg.hidden).to(self.device)
         self.model_opt = adam(list(self.transition.parameters()) + list(self.reward.parameters()),
                               cfg.lr_dynamics)
-        # the task's termination rule for s'_p, or None: the buffer's flag (DESIGN 6.6)
+        # the task's termination rule for s'_p, or None: the buffer's flag (docs/REPRODUCTION.md 6)
         self.alive = alive_rule(cfg.env) if cfg.model_terminal == "rule" else None
 
     def predict_next_state(self, s: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
@@ -295,7 +295,7 @@ class MAVE(ActorCritic):
         """Q(s, a_bar), Q(s, a), and the model and real targets of Eq. (12)-(14).
 
         The ablations swap one term each (Appendix I); `next_action_at` and `model_terminal`
-        choose the model half's a' and terminal mask (DESIGN 6.3, 6.6).
+        choose the model half's a' and terminal mask (docs/REPRODUCTION.md 3, 6.6).
         """
         s, a, r, s_next, not_done = batch
         cfg = self.cfg

@@ -12,7 +12,7 @@ class Batch(NamedTuple):
     a: torch.Tensor
     r: torch.Tensor
     s_next: torch.Tensor
-    not_done: torch.Tensor  # 1 - terminated; time-limit truncation still bootstraps (DESIGN 6.6)
+    not_done: torch.Tensor  # 1 - terminated; time-limit truncation still bootstraps (docs/REPRODUCTION.md 6)
 
 
 class ReplayBuffer:

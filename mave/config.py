@@ -1,4 +1,4 @@
-"""One typed configuration; its defaults are the paper's Table 1 and DESIGN.md section 6."""
+"""One typed configuration; its defaults are the paper's Table 1 and the readings of docs/REPRODUCTION.md."""
 from __future__ import annotations
 
 import dataclasses
@@ -47,9 +47,9 @@ class Config:
     tau_actor: float = 1.0
     tau_critic: float = 0.005
     gamma: float = 0.99
-    explore_noise: float = 0.2  # Table 1 "var", read as the noise std (DESIGN 6.7)
+    explore_noise: float = 0.2  # Table 1 "var", read as the noise std (docs/REPRODUCTION.md 7)
     alpha: float = 0.1
-    # the `-ref` presets' SAC (DESIGN 6.18): alpha learned toward a target entropy, Haarnoja et al. 2018b
+    # the `-ref` presets' SAC (docs/REPRODUCTION.md 18): alpha learned toward a target entropy, Haarnoja et al. 2018b
     alpha_tuning: str = "fixed"
     alpha_init: float = 1.0  # the first alpha when tuned (softlearning's and SB3's)
     target_entropy: str = "auto"  # "auto": -|A|; else a number (MBPO's per-task ones)
@@ -71,7 +71,7 @@ class Config:
     # 5k, and the same proportion in shorter profiles); resolve() applies it to warmup_steps
     warmup_scale: float = 1.0
     updates_per_step: int = 1
-    # readings of the paper (DESIGN 6)
+    # readings of the paper (docs/REPRODUCTION.md)
     k_schedule: str = "paper"
     k_half_life: float = 250_000.0
     policy: str = "gaussian"
@@ -93,7 +93,7 @@ class Config:
     model_terminal: str = "rule"  # mask of the model half: the task's rule on s'_p, or the buffer's flag
     critic_loss_form: str = "paper"  # Eq. (12) as written, or blend: k L_model + (1-k) L_real
     next_action_at: str = "real"  # a' of the model half drawn at s' (Section 4.1), or at s'_p
-    # baselines (DESIGN 6.14-6.16)
+    # baselines (docs/REPRODUCTION.md 14-6.16)
     policy_delay: int = 2
     target_noise: float = 0.2
     target_noise_clip: float = 0.5
@@ -123,7 +123,7 @@ class Config:
     mbpo_holdout_max: int = 5000
     mbpo_patience: int = 5
     mbpo_max_updates: int = 5000  # gradient steps per model fit; 0: no cap
-    # measurements (DESIGN 4)
+    # measurements (docs/USAGE.md "What a run writes")
     qbias_every: int = 1
     qbias_episodes: int = 2
     qbias_tail_tol: float = 0.01

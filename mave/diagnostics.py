@@ -1,7 +1,7 @@
 """Measurements of a trained run read off its last checkpoint (agent and replay buffer).
 
 `model_terminal_calls`: on the buffer's terminal transitions, how often the task's termination
-rule calls the model's s'_p alive (DESIGN 6.6). Where it does, the model half of Eq. (12)-(14)
+rule calls the model's s'_p alive (docs/REPRODUCTION.md 6). Where it does, the model half of Eq. (12)-(14)
 bootstraps through a fall and the fall's penalty vanishes from the target where it matters.
 
 `measure_std_forces`: mave.std_forces at a checkpoint's buffer states.

@@ -1,4 +1,4 @@
-"""Errors whose message is the one line a user sees (DESIGN 8); importing this loads no torch."""
+"""Errors whose message is the one line a user sees (docs/DESIGN.md "Reliability"); importing this loads no torch."""
 
 
 class ConfigError(ValueError):

@@ -1,4 +1,4 @@
-"""Evaluation (DESIGN 6.11) and the measurements of DESIGN 4: returns, q_bias, model errors.
+"""Evaluation (docs/REPRODUCTION.md 11) and the measurements of docs/USAGE.md "What a run writes": returns, q_bias, model errors.
 
 Episodes run side by side with one batched policy call per step. Only unfinished episodes are
 stepped: a gymnasium vector env steps (and auto-resets) finished ones too, which on tasks whose
@@ -110,7 +110,7 @@ def q_bias(agent, episodes: list[Episode], gamma: float, alpha: float, tail_tol:
 
 def evaluate(agent, runner: EpisodeRunner, cfg, eval_index: int) -> dict:
     """One evaluation: deterministic returns and the policy's std; every `qbias_every`
-    evaluations, stochastic-policy episodes for q_bias and the model errors (DESIGN 4)."""
+    evaluations, stochastic-policy episodes for q_bias and the model errors (docs/USAGE.md "What a run writes")."""
     act = agent.evaluation_policy()
     det = runner.rollout(lambda o: (act(o), None), episode_seeds(cfg.seed, eval_index, 1, cfg.eval_episodes))
     returns = np.array([ep.rewards.sum() for ep in det])

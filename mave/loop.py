@@ -1,4 +1,4 @@
-"""One run: uniform warm-up, collect, update, evaluate, checkpoint (Algorithm 1 with DESIGN 6).
+"""One run: uniform warm-up, collect, update, evaluate, checkpoint (Algorithm 1 with docs/REPRODUCTION.md).
 
 A run is a pure function of (config, seed). Checkpoints are taken at an episode boundary (or
 any time in the off-line phase), where the environment's only state is its RNG, so a resumed
@@ -180,7 +180,7 @@ class Trainer:
 
     # checkpoints -----------------------------------------------------------------------------
     # state.pt is the newest checkpoint, state.prev.pt the one before; a new one is written to a
-    # temp file, read back with the safe loader, and only then replaces state.pt (DESIGN 8)
+    # temp file, read back with the safe loader, and only then replaces state.pt (docs/DESIGN.md "Reliability")
     @property
     def prev_path(self) -> Path:
         return self.ckpt_path.with_name("state.prev.pt")

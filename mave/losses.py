@@ -1,6 +1,6 @@
 """The paper's equations, one function each. Tensors are batches; `not_done` is 1 - terminated.
 
-Eq. (12)-(14) are written in the finite combined form of DESIGN 6.2: the (1-k) that Eq. (12)
+Eq. (12)-(14) are written in the finite combined form of docs/REPRODUCTION.md 2: the (1-k) that Eq. (12)
 puts in front of Eq. (13) cancels the singular alpha/(1-k), leaving one entropy term.
 """
 from __future__ import annotations
@@ -26,7 +26,7 @@ def reward_loss(r_model: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
 
 def transition_std_loss(s: torch.Tensor, delta: torch.Tensor, std: torch.Tensor,
                         s_next: torch.Tensor) -> torch.Tensor:
-    """Gaussian NLL of the std head with the mean held fixed: the harness's own rule (DESIGN 6.4).
+    """Gaussian NLL of the std head with the mean held fixed: the harness's own rule (docs/REPRODUCTION.md 4).
 
     The paper trains no variance; this only serves `transition_sample=true`, and it leaves the
     mean to Eq. (8) alone.
@@ -48,7 +48,7 @@ def soft_td_target(r, min_q_next, logp_next, not_done, gamma: float, alpha: floa
 def model_based_target(r_model, min_q_pred_next, not_done_model, gamma: float):
     """Q^t(s'_p, a') = r_mu(s, a_bar, s'_p) + gamma min Q'(s'_p, a'), Eq. (14).
 
-    `not_done_model` masks where s'_p is terminal (DESIGN 6.6).
+    `not_done_model` masks where s'_p is terminal (docs/REPRODUCTION.md 6).
     """
     return r_model + gamma * not_done_model * min_q_pred_next
 
@@ -56,13 +56,13 @@ def model_based_target(r_model, min_q_pred_next, not_done_model, gamma: float):
 def soft_model_based_target(r_model, min_q_pred_next, logp_next, not_done_model, not_done,
                             gamma: float, alpha: float):
     """Eq. (14) less the entropy term of Eq. (13), so that k of it plus (1-k) of SAC's target is
-    the combined target of DESIGN 6.2; the entropy term belongs to a' at the real s'."""
+    the combined target of docs/REPRODUCTION.md 2; the entropy term belongs to a' at the real s'."""
     return model_based_target(r_model, min_q_pred_next, not_done_model, gamma) \
         - entropy_bonus(logp_next, not_done, gamma, alpha)
 
 
 def mave_target(k, y_model, y_real):
-    """Combined target of Eq. (12)-(14) (DESIGN 6.2), from the two targets above:
+    """Combined target of Eq. (12)-(14) (docs/REPRODUCTION.md 2), from the two targets above:
 
     y = k [r_mu + g min Q'(s'_p, a')] + (1-k) [r + g min Q'(s', a')] - g alpha log pi(a'|s').
     """

@@ -156,7 +156,7 @@ LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
 def clipped_normal_log_prob(u: torch.Tensor, noise: torch.Tensor, mean: torch.Tensor,
                             std: torch.Tensor) -> torch.Tensor:
     """log pi(a|s) of Eq. (13) for the action actually taken, a = clip(u, -1, 1),
-    u = mean + std * noise (DESIGN 6.8, `std_bound=clip_logprob`).
+    u = mean + std * noise (docs/REPRODUCTION.md 8, `std_bound=clip_logprob`).
 
     A Normal clipped at the bounds puts the mass of each tail on the bound (clipped-action
     policy gradients): inside, the Normal's density; at +-1, log P(u >= 1) or log P(u <= -1).
@@ -171,7 +171,7 @@ def clipped_normal_log_prob(u: torch.Tensor, noise: torch.Tensor, mean: torch.Te
 
 def clipped_normal_expected_log_prob(mean: torch.Tensor, std: torch.Tensor) -> torch.Tensor:
     """E[log pi(a|s)] of Eq. (16) for a = clip(u, -1, 1), u ~ N(mean, std^2), in closed form,
-    summed over action dims (DESIGN 6.8): its autograd gradient is the exact gradient.
+    summed over action dims (docs/REPRODUCTION.md 8): its autograd gradient is the exact gradient.
 
     With z = (u - mean)/std, lo = (-1 - mean)/std, hi = (1 - mean)/std and Z = Phi(hi) - Phi(lo):
     the density's part is -(log std + log sqrt(2 pi)) Z - 1/2 [Z - (hi phi(hi) - lo phi(lo))]
@@ -191,7 +191,7 @@ class GaussianPolicy(TanhModeActor):
 
     With `clip=True` a sample is clipped to the action bounds [-1, 1] before it is used (as the
     environment clips it); without, a critic is queried far outside the actions it was trained
-    on (DESIGN 6.8, docs/REPRODUCTION.md 8). Once samples are clipped, the Normal's own entropy
+    on (docs/REPRODUCTION.md 8, docs/REPRODUCTION.md 8). Once samples are clipped, the Normal's own entropy
     grows without bound, so `std_bound` says how the std stays finite and trainable:
     - `clip_logprob`: the log-prob is that of the clipped action (`clipped_normal_log_prob`),
       whose entropy is bounded; the std net is Appendix F's softplus, with no cap; the actor's
@@ -291,7 +291,7 @@ class GaussianPolicy(TanhModeActor):
         """Reparameterised a ~ pi(.|s) and the log-prob term that Eq. (16) and J(alpha) differentiate.
 
         For the clipped Normal that term is E[log pi(.|s)] in closed form: the pathwise gradient of
-        the sampled log-prob misses the moving jump at the bounds (DESIGN 6.8). Elsewhere it is the
+        the sampled log-prob misses the moving jump at the bounds (docs/REPRODUCTION.md 8). Elsewhere it is the
         sampled log pi(a|s), a smooth function of the noise, whose pathwise gradient is unbiased.
         """
         mean, std = self.distribution(s)

@@ -1,4 +1,4 @@
-"""What a run writes (DESIGN 4): eval.csv, config.json, DONE; every file through temp + rename."""
+"""What a run writes (docs/USAGE.md "What a run writes"): eval.csv, config.json, DONE; every file through temp + rename."""
 from __future__ import annotations
 
 import contextlib

@@ -1,4 +1,4 @@
-"""The asymptotic weight k of Eq. (12), rising from 0 to 1 (DESIGN 6.1)."""
+"""The asymptotic weight k of Eq. (12), rising from 0 to 1 (docs/REPRODUCTION.md 1)."""
 from __future__ import annotations
 
 import math

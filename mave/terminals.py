@@ -1,4 +1,4 @@
-"""The five paper tasks' termination rules as functions of the next observation (DESIGN 6.6).
+"""The five paper tasks' termination rules as functions of the next observation (docs/REPRODUCTION.md 6).
 
 They are gymnasium v5's `is_healthy` checks (the rules MBPO's static functions encode), read off
 the default observation, which drops the x (and y) position: obs[0] is the torso height z, and on

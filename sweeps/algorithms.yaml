@@ -1,5 +1,5 @@
-# Algorithm names (DESIGN 3) -> the agent that runs them and the config keys they set.
-mave:                # the literal reading of k: 1 - eta^t with Table 1's eta (DESIGN 6.1)
+# Algorithm names (docs/DESIGN.md "Names") -> the agent that runs them and the config keys they set.
+mave:                # the literal reading of k: 1 - eta^t with Table 1's eta (docs/REPRODUCTION.md 1)
   agent: mave
 mave-offline:        # Figure 2's "MAVE-P": environment interaction stops at T1
   agent: mave
@@ -13,7 +13,7 @@ mave-p:              # Appendix I: buffer s' in place of s'_p
 mave-q:              # Appendix I: buffer action a in place of a_bar in the current Q
   agent: mave
   ablation: action
-# The second reading of k (DESIGN 6.1): k = t/T1, reaching 1 where Algorithm 1 sets it.
+# The second reading of k (docs/REPRODUCTION.md 1): k = t/T1, reaching 1 where Algorithm 1 sets it.
 mave-lin:
   agent: mave
   k_schedule: linear
@@ -35,7 +35,7 @@ mave-lin-q:
   ablation: action
 sac:
   agent: sac
-# The evidence grid's arms (issue 21, sweeps/grids/evidence.yaml): one reading or probe each.
+# The evidence grid's arms (sweeps/grids/evidence.yaml, docs/CLAIMS.md): one reading or probe each.
 sac-squashed:        # SAC with standard SAC's tanh-squashed policy (Table 1 otherwise, alpha fixed)
   agent: sac
   policy: squashed
@@ -72,7 +72,7 @@ brac:
   agent: brac
 mbpo:
   agent: mbpo
-# Baselines as their authors published them (DESIGN 6.18); every setting and its source is in
+# Baselines as their authors published them (docs/REPRODUCTION.md 18); every setting and its source is in
 # docs/REPRODUCTION.md "Reference baselines". Keys not named here keep Table 1's value.
 sac-ref:             # Haarnoja et al. 2018b as softlearning and SB3 run it, with rl-zoo's MuJoCo settings
   agent: sac

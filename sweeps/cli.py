@@ -6,7 +6,7 @@ import os
 import sys
 from pathlib import Path
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")  # one thread per job (DESIGN 9), before torch loads
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # one thread per job (docs/DESIGN.md "Speed"), before torch loads
 
 from .run import run_one  # noqa: E402  (re-exported: tests and notebooks call sweeps.cli.run_one)
 

@@ -1,6 +1,6 @@
 """A Dask cluster on a batch system, for `--cluster slurm` (the optional extra `.[cluster]`).
 
-Each batch job runs `cores` single-threaded Dask workers (one torch thread per run, DESIGN 9),
+Each batch job runs `cores` single-threaded Dask workers (one torch thread per run, docs/DESIGN.md "Speed"),
 and the sweep sends its runs to them through joblib's dask backend.
 """
 from __future__ import annotations

@@ -89,7 +89,7 @@ def build_config(algo: str, env: str, seed: int, profile: str, steps: int | None
 
 
 def run_folder(results: Path, profile: str, algo: str, env: str, seed: int) -> Path:
-    """DESIGN 4: <results>/<profile>/<algo>/<env>/seed_<n>/."""
+    """docs/USAGE.md "What a run writes": <results>/<profile>/<algo>/<env>/seed_<n>/."""
     return Path(results) / profile / algo / env / f"seed_{seed}"
 
 

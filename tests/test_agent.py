@@ -49,7 +49,7 @@ def test_mave_at_k0_gives_sacs_target_and_prediction_exactly():
 
 def reference_terms(agent, b, k, ablation):
     """Eq. (12)-(14) written out from the nets, the ablation swapping its named term; the model
-    half masked by the task's rule on s'_p (DESIGN 6.6) and its a' drawn at s' (or s'_p)."""
+    half masked by the task's rule on s'_p (docs/REPRODUCTION.md 6) and its a' drawn at s' (or s'_p)."""
     s, a, r, s2, nd = b
     cfg = agent.cfg
     with torch.no_grad():

@@ -1,4 +1,4 @@
-"""Bad input: one clear line, a non-zero exit, nothing written (DESIGN 8)."""
+"""Bad input: one clear line, a non-zero exit, nothing written (docs/DESIGN.md "Reliability")."""
 import subprocess
 import sys
 

@@ -59,3 +59,66 @@ def test_the_quick_examples_run_in_document_order(tmp_path):
         assert res.returncode == 0, f"{doc}: {command}\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}"
     assert (tmp_path / "results" / "smoke" / "mave" / "Hopper-v5" / "seed_0" / "DONE").exists()
     assert (tmp_path / "figures" / "figure2.png").exists()
+
+
+def tracked_text_files() -> list[Path]:
+    """The repository's own text: code, configs and pages (not the run records' CSVs and logs)."""
+    names = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    keep = (".py", ".md", ".yaml", ".toml", ".ipynb", ".txt", ".cfg")
+    skip = ("docs/evidence/", "docs/validation/", "docs/fidelity", "docs/bench-runs/", "tests/data/")
+    return [ROOT / n for n in names if (n.endswith(keep) or n in ("Makefile", ".gitignore", ".ci/run"))
+            and not n.startswith(skip) and (ROOT / n).exists()]
+
+
+def test_the_repository_stands_alone():
+    """No file points outside the clone: the team's workspace, its design sections or its issues."""
+    outside = re.compile(r"\.\./" + "shared|" + r"\bDESIGN(?:\.md)? (?:section )?\d|\bissues? #?\d+", re.I)
+    found = [f"{p.relative_to(ROOT)}:{i}: {line.strip()[:80]}" for p in tracked_text_files()
+             for i, line in enumerate(p.read_text(errors="replace").splitlines(), 1) if outside.search(line)]
+    assert not found, "references a reader of the clone cannot open:\n" + "\n".join(found)
+
+
+def anchor(heading: str) -> str:
+    """GitHub's anchor for a Markdown heading."""
+    text = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return text.replace(" ", "-")
+
+
+def headings(page: Path) -> list[str]:
+    return [line.lstrip("#").strip() for line in page.read_text().splitlines() if line.startswith("#")]
+
+
+def numbered(heading: str) -> range:
+    """The reading numbers a heading covers: "8. The policy" 8, "14.-16. Baselines" 14-16."""
+    m = re.match(r"(\d+)\.(?:-(\d+)\.)?", heading)
+    return range(int(m.group(1)), int(m.group(2) or m.group(1)) + 1) if m else range(0)
+
+
+def test_every_link_and_section_reference_resolves():
+    """Markdown links to files (and their anchors) exist, and a page named with a section number or
+    a quoted heading (as the code cites docs/REPRODUCTION.md 8) has that section."""
+    broken = []
+    for page in tracked_text_files():
+        text = page.read_text(errors="replace")
+        if page.suffix == ".md":
+            for target in re.findall(r"\]\(([^)\s]+)\)", text):
+                if re.match(r"[a-z]+://|mailto:", target):
+                    continue
+                path, _, frag = target.partition("#")
+                dest = (page.parent / path).resolve() if path else page
+                if not dest.exists():
+                    broken.append(f"{page.name}: link {target}")
+                elif frag and dest.suffix == ".md" and frag not in {anchor(h) for h in headings(dest)}:
+                    broken.append(f"{page.name}: anchor {target}")
+        for name, number, title in re.findall(r"docs/([A-Z]+)\.md,? (?:(\d+)\b|\"([^\"]+)\")", text):
+            dest = ROOT / "docs" / f"{name}.md"
+            if not dest.exists():
+                broken.append(f"{page.name}: docs/{name}.md")
+                continue
+            heads = headings(dest)
+            if number and not any(int(number) in numbered(h) for h in heads):
+                broken.append(f"{page.name}: docs/{name}.md {number}")
+            bare = [re.sub(r"^\d+\.(?:-\d+\.)? ", "", h) for h in heads]
+            if title and not any(h.startswith(title.rstrip(".")) for h in heads + bare):
+                broken.append(f'{page.name}: docs/{name}.md "{title}"')
+    assert not broken, "\n".join(sorted(set(broken)))

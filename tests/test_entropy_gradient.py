@@ -1,4 +1,4 @@
-"""The clipped Normal's entropy term (DESIGN 6.8): the gradient the actor follows is the gradient
+"""The clipped Normal's entropy term (docs/REPRODUCTION.md 8): the gradient the actor follows is the gradient
 of E[log pi(.|s)], checked against central finite differences of a quadrature of it."""
 import math
 

@@ -51,7 +51,7 @@ def test_soft_model_based_target_masks_its_halves_separately():
 
 
 def test_mave_target_combined_form():
-    # DESIGN 6.2 at k=0.25: 0.25 (2 + 0.5*5) + 0.75 (1 + 0.5*3) + 0.5*0.1*1 = 1.125 + 1.875 + 0.05
+    # docs/REPRODUCTION.md 2 at k=0.25: 0.25 (2 + 0.5*5) + 0.75 (1 + 0.5*3) + 0.5*0.1*1 = 1.125 + 1.875 + 0.05
     r, rm, q, qp, lp, nd = T([1.0, 1.0]), T([2.0, 2.0]), T([3.0, 3.0]), T([5.0, 5.0]), T([-1.0, -1.0]), T([1.0, 0.0])
     y_real = losses.soft_td_target(r, q, lp, nd, 0.5, 0.1)
     y_model = losses.soft_model_based_target(rm, qp, lp, nd, nd, 0.5, 0.1)

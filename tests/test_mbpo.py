@@ -83,7 +83,7 @@ def test_batch_is_five_percent_real():
     assert len(batch.s) == 256 and int((~from_model).sum()) == int(0.05 * 256)  # the authors' int(): 12
 
 
-# mbpo-ref: the authors' settings (DESIGN 6.18) ----------------------------------------------
+# mbpo-ref: the authors' settings (docs/REPRODUCTION.md 18) ----------------------------------------------
 
 def test_mbpo_ref_runs_the_authors_truncated_ant_and_humanoid():
     """mbpo/env/ant.py, humanoid.py: the observation is qpos[2:] and qvel (27 and 45 dims), for the

@@ -1,7 +1,7 @@
 """Speed changes leave the numbers alone: short runs give the eval.csv values recorded before them.
 
 tests/data/numbers/ holds the value columns (not wall_time_s or sps) of two short runs made by the
-code before issue 23's changes (the buffer's NumPy row writes and index_select gathers, the update's
+code before the speed changes (the buffer's NumPy row writes and index_select gathers, the update's
 loss copies only under CUDA graphs): `sac` with its compiled update and `mave` eager, Hopper-v5,
 seed 0, small nets. A run is a pure function of its config and seed, so on the same kind of CPU the
 values must match to the last digit; MKL picks its kernels by instruction set, so on a CPU without

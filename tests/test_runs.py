@@ -1,4 +1,4 @@
-"""Whole runs at the smoke profile: the files of DESIGN 4, the off-line phase, resume."""
+"""Whole runs at the smoke profile: the files of docs/USAGE.md "What a run writes", the off-line phase, resume."""
 import csv
 import json
 import re

@@ -1,4 +1,4 @@
-# make validate (issue 12): each pair implements one algorithm twice, or (last two) asks what a
+# make validate: each pair implements one algorithm twice, or (last two) asks what a
 # reading changes; analysis/validation.py gives each a verdict. ours first, then its reference.
 algos: [sac-ref, sb3-sac, td3-ref, sb3-td3, sac, mave-lin]
 tasks: [Hopper-v5, HalfCheetah-v5]

@@ -1,10 +1,10 @@
-# The budget at which the paper's claims are first judged where agents learn (DESIGN 5, issue 21):
+# The budget at which the paper's claims are first judged where agents learn (docs/DESIGN.md "Profiles"):
 # 100k steps on Hopper-v5 (then HalfCheetah-v5), the budget of sample-efficiency papers (MBPO,
 # REDQ) and one at which SAC learns. Table 1 and the `paper` profile otherwise: 256 units, batch
 # 256, 5k uniform warm-up, buffer 1M, the compiled update. Finished runs are committed under
 # docs/evidence/ and feed docs/CLAIMS.md (`make claims`).
 total_steps: 100000
-# T1 in the paper's proportion (DESIGN 5): T/3, Hopper T/6, so mave-lin's k reaches 1 at 16.7k on Hopper
+# T1 in the paper's proportion (docs/DESIGN.md "Profiles"): T/3, Hopper T/6, so mave-lin's k reaches 1 at 16.7k on Hopper
 t1: 33333
 env_overrides:
   Hopper-v5: {t1: 16667}

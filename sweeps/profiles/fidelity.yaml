@@ -1,6 +1,6 @@
-# docs/REPRODUCTION.md's fidelity measurements (issue 10 item 5), about 10 core-hours: Table 1's
+# docs/REPRODUCTION.md's fidelity measurements, about 10 core-hours: Table 1's
 # nets at a budget where SAC's return leaves the random policy's behind on Hopper-v5.
-# T1 in the paper's proportion (DESIGN 5): T/3, Hopper T/6, so mave-lin's k reaches 1 at 5k.
+# T1 in the paper's proportion (docs/DESIGN.md "Profiles"): T/3, Hopper T/6, so mave-lin's k reaches 1 at 5k.
 total_steps: 30000
 t1: 10000
 warmup_steps: 1000

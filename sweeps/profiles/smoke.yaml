@@ -1,5 +1,5 @@
 # Seconds: for tests and CI. Nothing learns; every column and code path is exercised.
-# T1 in the paper's proportion (DESIGN 5): T/3, Hopper T/6.
+# T1 in the paper's proportion (docs/DESIGN.md "Profiles"): T/3, Hopper T/6.
 total_steps: 600
 t1: 200
 warmup_steps: 100

@@ -2,7 +2,7 @@
 # (the grid's learning thresholds), 3 seeds. About 2 hours of both cores (README). Algorithms keep
 # their own presets: no key here changes a policy or a loss.
 total_steps: 30000
-t1: 10000  # T/3, Hopper T/6 (DESIGN 5); only the MAVE family uses it
+t1: 10000  # T/3, Hopper T/6 (docs/DESIGN.md "Profiles"); only the MAVE family uses it
 warmup_steps: 1000
 env_overrides:
   Hopper-v5: {t1: 5000}

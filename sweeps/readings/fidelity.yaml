@@ -1,4 +1,4 @@
-# `make fidelity`: the measurements of docs/REPRODUCTION.md "Fidelity measurements" (issue 10).
+# `make fidelity`: the measurements of docs/REPRODUCTION.md "Fidelity measurements".
 # Each reading is a sweep of the `fidelity` grid at the `fidelity` profile with its own --set
 # keys, trained into RESULTS/fidelity/<reading>/ (a folder per reading: the same algorithm name
 # under other settings cannot share a run folder). Listed in the order they train.
@@ -13,11 +13,11 @@ readings:
     algos: [sac, mave-lin]
     tasks: [Hopper-v5]
     set: [policy=squashed]
-  model-terminal-buffer:   # the model half masked by the buffer's flag, not the rule on s'_p (DESIGN 6.6)
+  model-terminal-buffer:   # the model half masked by the buffer's flag, not the rule on s'_p (docs/REPRODUCTION.md 6)
     algos: [mave-lin]
     tasks: [Hopper-v5]
     set: [model_terminal=buffer]
-  transition-sample:       # s'_p sampled from the transition net's Gaussian, not its mean (DESIGN 6.4)
+  transition-sample:       # s'_p sampled from the transition net's Gaussian, not its mean (docs/REPRODUCTION.md 4)
     algos: [mave-lin]
     tasks: [Hopper-v5]
     set: [transition_sample=true]

@@ -46,12 +46,12 @@ def check_columns(header: list[str]) -> None:
     if header == COLUMNS:
         return
     if header == OLD_COLUMNS:
-        raise ValueError("written by an older harness, without the policy_std column (docs/USAGE.md "What a run writes"); "
+        raise ValueError("written by an older harness, without the policy_std column (docs/USAGE.md, What a run writes); "
                          "rerun it, or append an empty policy_std column to draw it")
     missing = [c for c in COLUMNS if c not in header]
     extra = [c for c in header if c not in COLUMNS]
     parts = ([f"missing {', '.join(missing)}"] if missing else []) + ([f"extra {', '.join(extra)}"] if extra else [])
-    raise ValueError("columns are not docs/USAGE.md "What a run writes"'s: " + ("; ".join(parts) if parts else
+    raise ValueError("columns are not those of docs/USAGE.md, What a run writes: " + ("; ".join(parts) if parts else
                                                         "the right names in another order"))
 
 
@@ -123,7 +123,7 @@ def read_all(paths: list[Path]) -> list[RunTable | str]:
 
 
 def run_identity(path: Path, results: Path) -> tuple[str, str, str, int] | None:
-    """(profile, algo, env, seed) of an eval.csv from docs/USAGE.md "What a run writes"'s layout
+    """(profile, algo, env, seed) of an eval.csv from the layout of docs/USAGE.md "What a run writes"
     <profile>/<algo>/<env>/seed_<n>/eval.csv; RESULTS may be the profile's own folder.
     None for a file outside that layout."""
     results = Path(results)

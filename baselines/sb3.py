@@ -16,7 +16,7 @@ import torch
 
 from mave import runlog
 from mave.config import Config
-from mave.envs import make_env
+from mave.envs import env_of
 from mave.evaluate import EpisodeRunner, evaluate
 
 
@@ -101,12 +101,12 @@ def build_model(cfg: Config, env):
 
 
 class SB3Run:
-    """One SB3 run writing docs/USAGE.md "What a run writes"'s files; the same interface as mave.loop.Trainer."""
+    """One SB3 run writing the files of docs/USAGE.md "What a run writes"; the same interface as mave.loop.Trainer."""
 
     def __init__(self, cfg: Config, run_dir: Path):
         torch.set_num_threads(1)
         self.cfg, self.run_dir = cfg, Path(run_dir)
-        self.env = make_env(cfg.env, **cfg.env_kwargs)
+        self.env = env_of(cfg)
         self.model = build_model(cfg, self.env)
         self.view = SB3View(self.model, soft=cfg.agent == "sb3-sac")
         self.runner = EpisodeRunner(cfg.env, max(cfg.eval_episodes, cfg.qbias_episodes), **cfg.env_kwargs)

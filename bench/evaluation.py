@@ -46,16 +46,15 @@ def measure_eval(env_id: str, algo: str = "mave", repeats: int = 3) -> dict:
     import torch
 
     from baselines.registry import AGENTS
-    from mave.envs import dims, make_env
+    from mave.envs import dims_of
     from mave.evaluate import EpisodeRunner, episode_seeds, evaluate
     from sweeps.spec import build_config
 
     torch.set_num_threads(1)
     cfg = build_config(algo, env_id, seed=0, profile="paper")
-    probe = make_env(env_id)
-    agent = AGENTS[cfg.agent](cfg, *dims(probe))
-    probe.close()
-    runner = EpisodeRunner(env_id, max(cfg.eval_episodes, cfg.qbias_episodes), **full_length_kwargs(env_id))
+    agent = AGENTS[cfg.agent](cfg, *dims_of(cfg))
+    runner = EpisodeRunner(env_id, max(cfg.eval_episodes, cfg.qbias_episodes),
+                           **{**cfg.env_kwargs, **full_length_kwargs(env_id)})
     rollout, bare, whole, steps = [], [], [], 0
     for i in range(repeats):
         seeds = episode_seeds(cfg.seed, i, 1, cfg.eval_episodes)

@@ -242,7 +242,7 @@ class ActorCritic:
 
     @torch.no_grad()
     def policy_std(self, obs: np.ndarray) -> float | None:
-        """Mean std of the stochastic policy over these states (docs/USAGE.md "What a run writes"'s policy_std)."""
+        """Mean std of the stochastic policy over these states (policy_std of docs/USAGE.md "What a run writes")."""
         s = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
         return float(self.actor.distribution(s)[1].mean())
 

@@ -16,7 +16,7 @@ from . import runlog
 from .agent import MAVE, ActorCritic
 from .buffer import ReplayBuffer
 from .config import Config
-from .envs import dims, make_env
+from .envs import dims_of
 from .loop import read_checkpoint
 from .std_forces import at_buffer_states, record
 from .terminals import alive_rule
@@ -59,16 +59,16 @@ def load_run(run_dir: Path, agent_cls=MAVE):
     if settings is None:
         raise ValueError(f"{run_dir} has no config.json")
     cfg = Config(**settings)
+    if cfg.device == "cuda" and not torch.cuda.is_available():  # a GPU run, read where there is none
+        cfg = cfg.replace(device="cpu")
     path = run_dir / "checkpoint" / "state.pt"
     if not path.exists():
         raise ValueError(f"{run_dir} has no checkpoint to read the agent and buffer from")
-    state = read_checkpoint(path)
-    env = make_env(cfg.env, **cfg.env_kwargs)
-    obs_dim, act_dim = dims(env)
-    env.close()
+    state = read_checkpoint(path, map_location=cfg.device)
+    obs_dim, act_dim = dims_of(cfg)
     agent = agent_cls(cfg, obs_dim, act_dim)
     agent.load_state_dict(state["agent"])
-    buffer = ReplayBuffer(obs_dim, act_dim, min(cfg.buffer_size, cfg.total_steps))
+    buffer = ReplayBuffer(obs_dim, act_dim, min(cfg.buffer_size, cfg.total_steps), device=cfg.device)
     buffer.load_state_dict(state["buffer"])
     return cfg, agent, buffer, state["t"]
 

@@ -29,3 +29,18 @@ def make_env(env_id: str, **kwargs) -> gym.Env:
 
 def dims(env: gym.Env) -> tuple[int, int]:
     return int(np.prod(env.observation_space.shape)), int(np.prod(env.action_space.shape))
+
+
+def env_of(cfg) -> gym.Env:
+    """The run's task as its config builds it: `make_env` with the config's `env_kwargs`
+    (mbpo-ref's truncated Ant and Humanoid observations)."""
+    return make_env(cfg.env, **cfg.env_kwargs)
+
+
+def dims_of(cfg) -> tuple[int, int]:
+    """(obs_dim, act_dim) of the run's task, as `env_of` builds it."""
+    env = env_of(cfg)
+    try:
+        return dims(env)
+    finally:
+        env.close()

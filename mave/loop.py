@@ -20,22 +20,23 @@ import torch
 from . import runlog
 from .buffer import ReplayBuffer
 from .config import Config
-from .envs import dims, make_env
+from .envs import dims, env_of
 from .errors import DivergedError, RunFolderError
 from .evaluate import EpisodeRunner, evaluate
 from .schedules import k_at
 from .std_forces import applies, at_buffer_states, record
 
 
-def read_checkpoint(path: Path) -> dict:
+def read_checkpoint(path: Path, map_location: str | torch.device | None = None) -> dict:
     """A checkpoint whose every record passes its CRC-32 (torch.load alone does not check, and
     loads flipped bytes in a tensor as data), through torch's safe loader: tensors and plain types
-    only, so a checkpoint in a shared RESULTS folder cannot run code when a run resumes."""
+    only, so a checkpoint in a shared RESULTS folder cannot run code when a run resumes.
+    `map_location` puts its tensors on that device (a GPU run read on a CPU machine)."""
     with zipfile.ZipFile(path) as archive:
         bad = archive.testzip()
     if bad is not None:
         raise ValueError(f"{path.name}: record {bad} fails its CRC check")
-    return torch.load(path, weights_only=True)
+    return torch.load(path, weights_only=True, map_location=map_location)
 
 
 def seed_everything(seed: int) -> None:
@@ -54,7 +55,7 @@ class Trainer:
         self.run_dir = Path(run_dir)
         self.ckpt_path = self.run_dir / "checkpoint" / "state.pt"
         seed_everything(cfg.seed)
-        self.env = make_env(cfg.env, **cfg.env_kwargs)
+        self.env = env_of(cfg)
         obs_dim, act_dim = dims(self.env)
         self.act_dim = act_dim
         self.runner = EpisodeRunner(cfg.env, max(cfg.eval_episodes, cfg.qbias_episodes), **cfg.env_kwargs)
@@ -141,6 +142,8 @@ class Trainer:
                 tick = time.perf_counter()
             if self.t % cfg.checkpoint_every == 0:
                 checkpoint_due = True
+        self.train_time += time.perf_counter() - tick
+        self.save_checkpoint()  # the final agent, for what is read off a finished run (mave terminals, std-forces)
         self.record_std_forces()
         runlog.mark_done(self.run_dir, {"steps": self.t, "rows": len(self.log.rows),
                                         "wall_time_s": round(self.wall_time, 3)})

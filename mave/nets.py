@@ -52,10 +52,14 @@ class BatchedMLP(nn.Module):
         self.layers = nn.ModuleList([BatchedLinear(members, i, o) for i, o in zip(sizes, sizes[1:])])
 
     def forward(self, x: torch.Tensor, frozen: bool = False, member: int | None = None) -> torch.Tensor:
-        return self.after_first(self.layers[0](x, frozen, member), frozen, member)
+        return self.from_first(self.layers[0](x, frozen, member), frozen, member)
 
     def after_first(self, h: torch.Tensor, frozen: bool = False, member: int | None = None) -> torch.Tensor:
-        """The MLP from its first layer's output h on."""
+        """The MLP from a first layer's output h on, h left as it was."""
+        return self.from_first(h.clone() if self.activation == "relu" else h, frozen, member)
+
+    def from_first(self, h: torch.Tensor, frozen: bool, member: int | None) -> torch.Tensor:
+        """The MLP from its own first layer's output h on, which the first ReLU overwrites."""
         act = self.ACTIVATIONS[self.activation]  # ReLU in place: baddbmm's backward needs its inputs only
         for layer in self.layers[1:]:
             h = layer(act(h), frozen, member)
@@ -87,7 +91,8 @@ def numpy_member(mlp: BatchedMLP, member: int, live: bool = False):
 class FirstLayerAtAction(torch.autograd.Function):
     """A frozen first layer at the input (s, a), `batched_affine` as BatchedLinear, whose backward gives
     the gradient at a alone: the actor's losses differentiate Q(s, a) in a only, and the full input
-    gradient would compute the state's columns too (348 of 365 on Humanoid-v5) to throw them away."""
+    gradient would compute the state's columns too (348 of 365 on Humanoid-v5) to throw them away.
+    A state that asks for a gradient is refused, not handed a silent zero."""
 
     @staticmethod
     def forward(s, a, weight, bias):
@@ -101,6 +106,9 @@ class FirstLayerAtAction(torch.autograd.Function):
 
     @staticmethod
     def backward(ctx, grad):
+        if ctx.needs_input_grad[0]:
+            raise RuntimeError("FirstLayerAtAction gives the gradient at the action only; the state asked for "
+                               "one (use the critic unfrozen for a state gradient)")
         (weight,) = ctx.saved_tensors
         # the action's columns of grad @ weight^T, summed over the members the input was shared by
         return None, torch.bmm(grad, weight[:, ctx.obs_dim:].transpose(1, 2)).sum(0), None, None
@@ -288,7 +296,8 @@ class GaussianPolicy(TanhModeActor):
         return self.action_and_log_prob(mean, std, noise)
 
     def objective_sample(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Reparameterised a ~ pi(.|s) and the log-prob term that Eq. (16) and J(alpha) differentiate.
+        """Reparameterised a ~ pi(.|s) and the log-prob term that Eq. (16) and J(alpha) differentiate:
+        for the clipped Normal an expectation, E[log pi(.|s)], not the sampled action's log-prob.
 
         For the clipped Normal that term is E[log pi(.|s)] in closed form: the pathwise gradient of
         the sampled log-prob misses the moving jump at the bounds (docs/REPRODUCTION.md 8). Elsewhere it is the

@@ -77,7 +77,17 @@ def check_algo(algo: str) -> dict:
 
 def build_config(algo: str, env: str, seed: int, profile: str, steps: int | None = None,
                  overrides: dict | None = None) -> Config:
-    """Table 1 <- algorithm <- profile <- STEPS <- the profile's per-task overrides <- --set."""
+    """The run's Config. Keys apply in this order, each later one winning over the ones before:
+    1. Table 1 (mave/config.py's defaults);
+    2. the algorithm's preset (sweeps/algorithms.yaml);
+    3. the profile (sweeps/profiles/);
+    4. STEPS (`total_steps`);
+    5. the per-task overrides (`env_overrides`) of the run's task, the preset's and the profile's
+       merged (the profile's entry for a key wins over the preset's): so a preset's per-task key
+       wins over the profile's plain key (mbpo-ref's HalfCheetah-v5 `updates_per_step: 40` stands
+       under any profile);
+    6. --set;
+    then what is derived: `t1_fraction` sets t1, `warmup_scale` scales warmup_steps."""
     preset = check_algo(algo)
     check_env_id(env)
     layers = [{"algo": algo, "env": env, "seed": seed, "profile": profile}, preset, load_profile(profile)]

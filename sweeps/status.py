@@ -56,7 +56,7 @@ def read_run(folder: Path, algo: str, env: str, seed: int) -> RunState:
 
 
 def scan(results: Path, profile: str) -> list[RunState]:
-    """Every run folder of docs/USAGE.md "What a run writes"'s layout under RESULTS/<profile>/."""
+    """Every run folder, in the layout of docs/USAGE.md "What a run writes", under RESULTS/<profile>/."""
     runs = []
     for folder in sorted(Path(results, profile).glob("*/*/seed_*")):
         if not folder.is_dir():

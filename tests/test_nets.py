@@ -159,3 +159,21 @@ def test_actor_trained_on_a_fixed_batch_moves_its_std(bound):
         opt.step()
     end = pi.distribution(s)[1].mean().item()
     assert abs(end - start) > 0.05 * start, (start, end)
+
+
+def test_after_first_leaves_its_callers_tensor_alone():
+    mlp = BatchedMLP(2, 3, 1, 8)
+    h = torch.randn(2, 5, 8)
+    before = h.clone()
+    out = mlp.after_first(h)
+    assert torch.equal(h, before) and (before < 0).any()
+    assert torch.equal(out, mlp.after_first(before))
+
+
+def test_frozen_critic_refuses_a_state_gradient():
+    critic = TwinCritic(3, 2, 8)
+    s, a = torch.randn(4, 3, requires_grad=True), torch.randn(4, 2, requires_grad=True)
+    with pytest.raises(RuntimeError, match="gradient at the action only"):
+        critic(s, a, frozen=True).sum().backward()
+    critic(s.detach(), a, frozen=True).sum().backward()
+    assert a.grad is not None

@@ -165,3 +165,42 @@ def imports_of(path):
 def test_no_import_circle_between_cli_and_runner():
     assert not {".cli", "sweeps.cli"} & imports_of(ROOT / "sweeps" / "runner.py")
     assert not {".cli", "sweeps.cli", ".runner", "sweeps.runner"} & imports_of(ROOT / "sweeps" / "run.py")
+
+
+def module_graph() -> dict[str, set[str]]:
+    """Each project module -> the project modules it imports (anywhere in the file, lazily too)."""
+    packages = ("mave", "baselines", "sweeps", "analysis", "bench")
+    graph = {}
+    for pkg in packages:
+        for path in sorted((ROOT / pkg).glob("*.py")):
+            name = f"{pkg}.{path.stem}"
+            deps = set()
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.ImportFrom):
+                    base = pkg if node.level else ""
+                    module = ".".join(x for x in (base, node.module or "") if x)
+                    targets = [module] + [f"{module}.{a.name}" for a in node.names]
+                elif isinstance(node, ast.Import):
+                    targets = [a.name for a in node.names]
+                else:
+                    continue
+                deps.update(t for t in targets if t.split(".")[0] in packages and (ROOT / f"{t.replace('.', '/')}.py").exists())
+            graph[name] = deps - {name}
+    return graph
+
+
+def test_no_import_circles():
+    """No module imports one that imports it back, directly or through others."""
+    graph = module_graph()
+    assert graph["analysis.report"] and graph["mave.agent"]
+    cycles = []
+
+    def visit(node, path):
+        for dep in graph.get(node, ()):
+            if dep in path:
+                cycles.append(path[path.index(dep):] + [dep])
+            elif len(path) < 12:
+                visit(dep, path + [dep])
+    for start in graph:
+        visit(start, [start])
+    assert not cycles, sorted({" -> ".join(c) for c in cycles})[:5]

@@ -279,6 +279,7 @@ def test_terminals_reads_a_mave_runs_checkpoint_and_refuses_a_model_free_one(tmp
     header, row = (folder / "model_terminals.csv").read_text().splitlines()
     values = dict(zip(header.split(","), row.split(",")))
     assert int(values["terminal_transitions"]) + int(values["live_transitions"]) == int(values["step"])
+    assert int(values["step"]) == build_config("mave-lin", "Hopper-v5", 0, "smoke").total_steps  # the final agent
     assert 0.0 <= float(values["terminal_at_buffer_action"]) <= 1.0
     sac = run_one("sac", "Pendulum-v1", 0, "smoke", None, [], tmp_path)
     with pytest.raises(SystemExit) as err:
@@ -332,3 +333,20 @@ def test_a_resume_under_other_package_versions_says_so(tmp_path, monkeypatch, ca
     assert warning == [f"warning: {cut} resumes under other versions than it started with: "
                        f"cpu Other CPU (SVE) -> {real_cpu}, mujoco 0.0.1 -> {real}"]
     assert json.loads((cut / "config.json").read_text())["versions"]["mujoco"] == "0.0.1"  # kept as started
+
+
+def test_a_gpu_runs_checkpoint_reads_on_a_machine_without_one(tmp_path, monkeypatch):
+    """load_run builds the agent and buffer where the reading machine can, the checkpoint's tensors
+    mapped there: a run whose config says cuda reads on a CPU."""
+    from mave import diagnostics, loop
+    folder = run_one("mave-lin", "Hopper-v5", 0, "smoke", None, [], tmp_path)
+    meta = json.loads((folder / "config.json").read_text())
+    meta["config"]["device"] = "cuda"
+    (folder / "config.json").write_text(json.dumps(meta))
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    seen = []
+    real = loop.read_checkpoint
+    monkeypatch.setattr(diagnostics, "read_checkpoint", lambda path, map_location=None: seen.append(map_location) or real(path, map_location))
+    cfg, agent, buffer, step = diagnostics.load_run(folder)
+    assert cfg.device == "cpu" and seen == ["cpu"] and buffer.device.type == "cpu" and buffer.size == step
+    assert next(agent.actor.parameters()).device.type == "cpu" and agent.device.type == "cpu"

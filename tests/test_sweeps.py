@@ -14,6 +14,7 @@ import pytest
 from mave.errors import ConfigError
 from sweeps.runner import Job, plan, report, run_sweep
 from sweeps.seeds import parse_seeds
+from sweeps.spec import build_config
 
 ROOT = Path(__file__).resolve().parents[1]
 FAST = ["eval_interval=100", "eval_episodes=1", "qbias_episodes=1"]
@@ -251,3 +252,16 @@ def test_evidence_grid_gives_each_arm_its_seeds_per_task_seed_first(tmp_path):
     assert cfg["sac-noise-var"].explore_noise == cfg["mave-lin-noise-var"].explore_noise == 0.4472 != cfg["sac"].explore_noise
     assert (cfg["sac"].total_steps, cfg["sac"].eval_interval, cfg["sac"].eval_episodes,
             cfg["sac"].warmup_steps, cfg["sac"].hidden, cfg["sac"].batch_size) == (100_000, 1000, 10, 5000, 256, 256)
+
+
+def test_a_presets_per_task_key_wins_over_a_profiles_plain_key_and_set_over_both():
+    from mave.config import resolve
+    preset = {"updates_per_step": 20, "env_overrides": {"HalfCheetah-v5": {"updates_per_step": 40}}}
+    profile = {"updates_per_step": 2, "total_steps": 1000}
+    at = lambda env, profile=profile, last=None: resolve({"env": env}, preset, profile, last=last).updates_per_step  # noqa: E731
+    assert at("HalfCheetah-v5") == 40 and at("Hopper-v5") == 2
+    assert at("HalfCheetah-v5", last={"updates_per_step": 3}) == 3
+    own = {**profile, "env_overrides": {"HalfCheetah-v5": {"updates_per_step": 5}}}
+    assert at("HalfCheetah-v5", own) == 5  # the profile's own per-task entry wins over the preset's
+    # the real files: mbpo-ref keeps 40 on HalfCheetah-v5 under the evidence profile
+    assert build_config("mbpo-ref", "HalfCheetah-v5", 0, "evidence").updates_per_step == 40

@@ -18,19 +18,24 @@ from __future__ import annotations
 
 import argparse
 import json
+import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import yaml
 
 from . import forces, stats
-from .load import complete_runs, load_runs, versions_words
-from .pages import markdown, replace_marked
+from .load import complete_runs, load_runs, run_meta, versions_words
+from .pages import markdown, put_marked, write_atomic
 from .report import exit_on_bad_input
 
 PROFILE = "evidence"
+GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "evidence.yaml"
 BEGIN, END = "<!-- claims:begin -->", "<!-- claims:end -->"
+ANSWER_BEGIN, ANSWER_END = "<!-- answer:begin -->", "<!-- answer:end -->"
+RUNS_BEGIN, RUNS_END = "<!-- runs:begin -->", "<!-- runs:end -->"
 MIN_RUNS_VERDICT = 3  # per arm
 REPS = 20_000
 PAPER_BUDGET = "1M-3M steps, as the paper's curves"
@@ -44,6 +49,8 @@ class Claim:
     text: str
     where: str
     late: bool  # about late training: an interval covering 0 is "undecided at this budget"
+    # a question with no direction (what a reading changes): the words for above 0, below 0, neither
+    outcomes: tuple[str, str, str] | None = None
 
 
 CLAIMS = {
@@ -54,13 +61,16 @@ CLAIMS = {
     "5": Claim("5", "MAVE-P keeps its T1 performance off-line", "Figure 2, Appendix H", True),
     "5b": Claim("5b", "MAVE-P reaches 3,500 off-line on Hopper", "Appendix H", True),
     "6": Claim("6", "{b} is below MAVE", "Figure 4, Appendix I", True),
-    "7": Claim("7", "the model-based target avoids overestimation: MAVE's q_bias below SAC's",
+    "7": Claim("7", "the model-based target avoids overestimation: MAVE's Q overestimates less than SAC's",
                "abstract, Theorem 2", False),
     "8": Claim("8", "the learned models are accurate where the target queries them",
                "Theorem 2 (delta, xi)", False),
     "9": Claim("9", "the model term costs tiny computation next to MBPO's rollouts", "Section 4.3", False),
     "H": Claim("H", "MAVE's plateau at k = 1 goes away with {b}", "the harness's own finding", False),
+    "N": Claim("N", "the exploration noise read as a variance (std 0.447) moves {b}", "Section 6, Table 1", False,
+               ("raises it", "lowers it", "not shown to move it")),
 }
+POLICIES = {"sac": "the paper's clipped Normal", "sac-squashed": "the squashed policy"}
 PAPER_NUMBERS = {"Hopper-v5": 3700, "Walker2d-v5": 5000, "Humanoid-v5": 6200}
 PROBES = {"mave-lin-squashed": "the squashed policy", "mave-lin-slow": "a slow k (T1 = T)",
           "mave-lin-abar-noise": "noise 0.2 on a_bar"}
@@ -107,6 +117,9 @@ def interval(x: np.ndarray, y: np.ndarray | None = None, statistic=None) -> tupl
 
 def verdict(claim: Claim, direction: int, lo: float, hi: float) -> str:
     """The verdict of an interval on a claim that says the difference has sign `direction`."""
+    if claim.outcomes:
+        up, down, neither = claim.outcomes
+        return up if lo > 0 else down if hi < 0 else neither
     if direction * lo > 0 and direction * hi > 0:
         return "reproduced"
     if direction * lo < 0 and direction * hi < 0:
@@ -167,21 +180,28 @@ def compare(claim: Claim, runs: pd.DataFrame, env: str, first: str, second: str,
                result, decided_by(claim, result), named_interval("Welch", lo, hi), **words)
 
 
+def mad(x: np.ndarray) -> float:
+    """Mean absolute deviation from the median: the spread Brown-Forsythe's test compares."""
+    return float(np.mean(np.abs(x - np.median(x))))
+
+
 def spread(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> dict:
-    """sd of the final returns across seeds, a minus b (claim 2); the verdict from Brown-Forsythe's
-    interval (mean absolute deviations from the medians)."""
+    """Claim 2: the seed-to-seed spread of the final returns, a minus b, as the mean absolute
+    deviation from each arm's median, the quantity Brown-Forsythe's interval tests (the sds shown too)."""
     x, y = values(runs, a, env, "final_return"), values(runs, b, env, "final_return")
     budget = budget_words(runs[runs["env"] == env])
     short = too_few(**{a: len(x), b: len(y)})
     if short:
-        return row(claim, env, f"sd {a} - sd {b}", f"{len(x)} / {len(y)}", budget, "", "", short,
+        return row(claim, env, f"spread {a} - {b}", f"{len(x)} / {len(y)}", budget, "", "", short,
                    decided_by(claim, short), b=b)
-    sd_diff = lambda s: s[0].std(-1, ddof=1) - s[1].std(-1, ddof=1)  # noqa: E731
-    final = interval(x, y, sd_diff)
+    mad_diff = lambda s: (np.abs(s[0] - np.median(s[0], -1, keepdims=True)).mean(-1)  # noqa: E731
+                          - np.abs(s[1] - np.median(s[1], -1, keepdims=True)).mean(-1))
+    final = interval(x, y, mad_diff)
     lo, hi = stats.spread_ci(x, y)
     result = verdict(claim, -1, lo, hi)
-    return row(claim, env, f"sd {a} - sd {b}", f"{len(x)} / {len(y)}", budget,
-               f"sd {x.std(ddof=1):.0f} vs {y.std(ddof=1):.0f}: " + fmt(*final), "",
+    return row(claim, env, f"spread {a} - {b}", f"{len(x)} / {len(y)}", budget,
+               f"mean |deviation from the median| {mad(x):.0f} vs {mad(y):.0f} (sd {x.std(ddof=1):.0f} vs "
+               f"{y.std(ddof=1):.0f}): " + fmt(*final), "",
                result, decided_by(claim, result), named_interval("Brown-Forsythe", lo, hi), b=b)
 
 
@@ -199,35 +219,65 @@ def level(claim: Claim, runs: pd.DataFrame, env: str, algo: str, target: float) 
                PAPER_BUDGET, n=f"{target:,.0f}", task=env)
 
 
-def offline_keep(claim: Claim, runs: pd.DataFrame, env: str, algo: str) -> dict:
-    """Claim 5: the final (off-line) return minus the return at the end of the on-line phase, paired
-    per seed; kept if Student's interval's low end is above -10% of the return at T1."""
+def offline_change(runs: pd.DataFrame, env: str, algo: str) -> tuple[pd.DataFrame, np.ndarray]:
     here = runs[(runs["algo"] == algo) & (runs["env"] == env) & runs["offline"]]
+    return here, (here["final_return"] - here["at_t1"]).to_numpy(float)
+
+
+def offline_keep(claim: Claim, runs: pd.DataFrame, env: str, algo: str, control: str | None = None) -> dict:
+    """Claim 5: the final (off-line) return minus the return at the end of the on-line phase, paired
+    per seed; kept if Student's interval's low end is above -10% of the return at T1. The control
+    arm (SAC whose interaction stops at the same step) is shown beside it, not tested as a claim."""
+    here, change = offline_change(runs, env, algo)
     budget = budget_words(runs[runs["env"] == env])
     short = too_few(**{algo: len(here)})
     if short:
         return row(claim, env, f"{algo}: final - at T1", str(len(here)), budget, "", "", short,
                    decided_by(claim, short))
-    change = (here["final_return"] - here["at_t1"]).to_numpy(float)
     margin = -OFFLINE_TOLERANCE * here["at_t1"].mean()
     lo, hi = stats.t_ci(change)
     result = ("reproduced" if lo > margin else "contradicted" if hi < margin else "undecided at this budget")
+    beside = ""
+    if control is not None:
+        there, moved = offline_change(runs, env, control)
+        if len(there) >= MIN_RUNS_VERDICT:
+            beside = (f"; its control {control} ({len(there)} runs): {there['at_t1'].mean():.0f} -> "
+                      f"{there['final_return'].mean():.0f}: " + fmt(*interval(moved)))
     return row(claim, env, f"{algo}: final - at T1", str(len(here)), budget,
-               f"{here['at_t1'].mean():.0f} -> {here['final_return'].mean():.0f}: " + fmt(*interval(change)), "",
-               result, decided_by(claim, result), named_interval("Student", lo, hi) + f"; kept if the low end > {margin:.0f}")
+               f"{here['at_t1'].mean():.0f} -> {here['final_return'].mean():.0f}: " + fmt(*interval(change)) + beside,
+               "", result, decided_by(claim, result),
+               named_interval("Student", lo, hi) + f"; kept if the low end > {margin:.0f}")
+
+
+def bias_words(x: np.ndarray) -> str:
+    """Which way an arm's Q is off, by Student's 95% interval of its runs' mean q_bias."""
+    lo, hi = stats.t_ci(x)
+    return "overestimates" if lo > 0 else "underestimates" if hi < 0 else "no bias shown"
 
 
 def q_bias_claim(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> dict:
-    """Claim 7: mean q_bias over the second half of each run, a minus b."""
+    """Claim 7: MAVE overestimates less than SAC. Each run's q_bias is its mean over the run's second
+    half; each arm's sign is shown, and the test compares the bias's size, |q_bias|, a minus b.
+    Only where SAC overestimates is there overestimation to avoid: elsewhere the row says what the
+    runs show instead of a verdict on the claim."""
     x, y = values(runs, a, env, "q_bias"), values(runs, b, env, "q_bias")
     budget = budget_words(runs[runs["env"] == env])
     short = too_few(**{a: len(x), b: len(y)})
     if short:
-        return row(claim, env, f"q_bias {a} - {b}", f"{len(x)} / {len(y)}", budget, "", "", short, "this budget")
-    lo, hi = stats.welch_ci(x, y)
-    return row(claim, env, f"q_bias {a} - {b}", f"{len(x)} / {len(y)}", budget,
-               f"q_bias {x.mean():.1f} vs {y.mean():.1f}: " + fmt(*interval(x, y)), "",
-               verdict(claim, -1, lo, hi), "this budget", named_interval("Welch", lo, hi))
+        return row(claim, env, f"bias size {a} - {b}", f"{len(x)} / {len(y)}", budget, "", "", short, "this budget")
+    lo, hi = stats.welch_ci(np.abs(x), np.abs(y))
+    size = "smaller" if hi < 0 else "larger" if lo > 0 else "not shown different"
+    sign_a, sign_b = bias_words(x), bias_words(y)
+    if sign_b == "overestimates":
+        result = {"smaller": "reproduced", "larger": "contradicted"}.get(size, "not reproduced")
+    else:
+        more = {"smaller": "less", "larger": "more"}.get(size)
+        what = (f"{a} {sign_a} {more}" if more and sign_a != "no bias shown" else f"{a}'s bias is {size}")
+        result = f"not testable: {b} does not overestimate here ({sign_b}); {what}"
+    return row(claim, env, f"bias size {a} - {b}", f"{len(x)} / {len(y)}", budget,
+               f"q_bias {a} {x.mean():.1f} ({sign_a}), {b} {y.mean():.1f} ({sign_b}); size of the bias: "
+               + fmt(*interval(np.abs(x), np.abs(y))), "",
+               result, "this budget", named_interval("Welch on the size", lo, hi))
 
 
 def model_claim(claim: Claim, runs: pd.DataFrame, env: str, algo: str) -> dict:
@@ -267,24 +317,170 @@ def cost_claim(claim: Claim, bench: dict | None) -> list[dict]:
     return out
 
 
+def read_plan(path: Path = GRID) -> dict:
+    """The comparisons the evidence grid named before their runs: `primary` (a family, one level)
+    and `secondary` (each with its own seeds where it names them)."""
+    grid = yaml.safe_load(Path(path).read_text()) or {}
+    return {"primary": grid.get("primary") or {"level": 0.05, "comparisons": []},
+            "secondary": grid.get("secondary") or []}
+
+
+def seed_set(text) -> set[int]:
+    """'3-9', '0,3,5' or 2 as a set of seeds (the grid file's spelling)."""
+    out = set()
+    for part in str(text).split(","):
+        lo, _, hi = part.strip().partition("-")
+        out.update(range(int(lo), int(hi or lo) + 1))
+    return out
+
+
+def planned_row(claim: Claim, runs: pd.DataFrame, planned: dict) -> dict:
+    """A secondary comparison fixed before its runs, on the seeds it names (a lead is tested on runs
+    that did not suggest it)."""
+    (a, b), env = planned["arms"], planned["task"]
+    picked = runs
+    if planned.get("seeds"):
+        keep = dict(zip((a, b), (seed_set(v) for v in planned["seeds"])))
+        picked = runs[~runs["algo"].isin(keep) | runs.apply(lambda r: r["seed"] in keep.get(r["algo"], ()), axis=1)]
+    out = compare(claim, picked, env, a, b, +1, b=b)
+    if planned.get("seeds"):
+        out["arms (complete runs)"] += f", seeds {planned['seeds'][0]} / {planned['seeds'][1]}"
+    out["claim"] += " (fixed before its runs)"
+    return out
+
+
+def primary_family(runs: pd.DataFrame, plan: dict | None) -> pd.DataFrame:
+    """The primary family: each comparison's Welch test on the final return, Holm-corrected at the
+    family's level over all of its comparisons (those without enough runs count in its size and
+    decide nothing), with what would decide the rest."""
+    family = (plan or {}).get("primary") or {}
+    comparisons, level = family.get("comparisons") or [], float(family.get("level", 0.05))
+    rows = []
+    for c in comparisons:
+        (a, b), env = c["arms"], c["task"]
+        x, y = values(runs, a, env, "final_return"), values(runs, b, env, "final_return")
+        enough = min(len(x), len(y)) >= MIN_RUNS_VERDICT
+        lo, hi = stats.welch_ci(x, y) if enough else (np.nan, np.nan)
+        rows.append({"task": env, "policy": POLICIES.get(b, b), "MAVE": a, "SAC": b, "runs": f"{len(x)} / {len(y)}",
+                     "MAVE's mean": x.mean() if len(x) else np.nan, "SAC's mean": y.mean() if len(y) else np.nan,
+                     "difference": x.mean() - y.mean() if enough else np.nan, "Welch 95%": (lo, hi),
+                     "p": stats.welch_p(x, y) if enough else np.nan, "_x": x, "_y": y})
+    adjusted = stats.holm([r["p"] for r in rows])
+    for r, p in zip(rows, adjusted):
+        x, y = r.pop("_x"), r.pop("_y")
+        r["Holm p"] = p
+        if min(len(x), len(y)) < MIN_RUNS_VERDICT:
+            r["verdict"] = too_few(**{r["MAVE"]: len(x), r["SAC"]: len(y)})
+            r["what would decide it"] = f"{MIN_RUNS_VERDICT} complete runs an arm, then the grid's seeds"
+        elif p < level:
+            r["verdict"] = "reproduced" if r["difference"] > 0 else "contradicted"
+            r["what would decide it"] = "this budget"
+        else:
+            r["verdict"] = "undecided at this budget"
+            n = stats.runs_to_detect(x, y, level / len(rows))
+            r["what would decide it"] = (f"about {n} runs an arm if the difference and spread are as measured, "
+                                         "or the paper's 1M-3M steps" if n else
+                                         "no number of runs at the measured difference; the paper's 1M-3M steps")
+    return pd.DataFrame(rows)
+
+
+def mark_family(table: pd.DataFrame, family: pd.DataFrame) -> pd.DataFrame:
+    """Each row's family; a primary row takes the family's Holm-corrected verdict."""
+    table = table.copy()
+    table.insert(0, "family", "secondary (exploratory)")
+    for _, f in family.iterrows():
+        hit = (table["claim"].str.startswith("1. ") & (table["task"] == f["task"])
+               & table["arms (complete runs)"].str.startswith(f"{f['MAVE']} - {f['SAC']} ("))
+        table.loc[hit, "family"] = "primary (Holm, 4 tests)"
+        table.loc[hit, "verdict"] = f["verdict"]
+        if not np.isnan(f["Holm p"]):
+            table.loc[hit, "test (fixes the verdict)"] += f"; p {f['p']:.3g}, Holm p {f['Holm p']:.3g}"
+        table.loc[hit, "decided by"] = f["what would decide it"]
+    return table
+
+
+def plateau_steps(run: pd.DataFrame, rise: float = 0.1) -> int:
+    """The longest span of steps over which a run's best return so far did not rise by more than
+    `rise` (10%) of the run's best: how long it sat on a plateau (PLATEAU_WORDS)."""
+    steps, returns = run["step"].to_numpy(), run["return_mean"].to_numpy(float)
+    tol = rise * max(abs(np.nanmax(returns)), 1.0)
+    longest, start, best = 0, steps[0], returns[0]
+    for step, ret in zip(steps[1:], returns[1:]):
+        if ret > best + tol:  # a new best by more than the tolerance ends the span
+            longest, start, best = max(longest, step - start), step, ret
+    return int(max(longest, steps[-1] - start))
+
+
+PLATEAU_WORDS = ("plateau: the longest span of steps over which the run's best evaluation so far rose by no more "
+                 "than 10% of the run's best return")
+
+
+def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path) -> pd.DataFrame:
+    """Per complete run: final and best return, the step of the best, its plateau, the k it ended at,
+    and the commit it was trained at (config.json)."""
+    rows = []
+    for (algo, env, seed), run in df.groupby(["algo", "env", "seed"], sort=True):
+        run = run.sort_values("step")
+        best = run.loc[run["return_mean"].idxmax()]
+        meta = run_meta(Path(results) / PROFILE / algo / env / f"seed_{seed}") or {}
+        one = runs[(runs["algo"] == algo) & (runs["env"] == env) & (runs["seed"] == seed)].iloc[0]
+        rows.append({"task": env, "arm": algo, "seed": int(seed), "final return": f"{one['final_return']:,.0f}",
+                     "best return": f"{best['return_mean']:,.0f}", "at step": f"{int(best['step']) // 1000}k",
+                     "plateau (steps)": f"{plateau_steps(run) // 1000}k",
+                     "k at the end": "" if np.isnan(one["k_end"]) else f"{one['k_end']:.2g}",
+                     "commit": str(meta.get("git_commit") or "")[:7]})
+    return pd.DataFrame(rows)
+
+
+def commits_words(results: Path, runs: pd.DataFrame, root: Path = GRID.parents[2]) -> str:
+    """Which commits the runs were trained at, and whether mave/ or baselines/ changed between the
+    first and the last of them (git log; "not known" without the history)."""
+    found = {}
+    for algo, env, seed in runs[["algo", "env", "seed"]].itertuples(index=False):
+        commit = (run_meta(Path(results) / PROFILE / algo / env / f"seed_{seed}") or {}).get("git_commit")
+        found[commit or "not recorded"] = found.get(commit or "not recorded", 0) + 1
+    known = [c for c in found if c != "not recorded"]
+    words = f"{len(runs)} complete runs trained at {len(known)} commits"
+    if "not recorded" in found:
+        words += f" ({found['not recorded']} without one)"
+    try:
+        ordered = subprocess.run(["git", "log", "--format=%H", "--reverse", "--no-walk=sorted", *known], cwd=root,
+                                 capture_output=True, text=True, check=True).stdout.split()
+        first, last = ordered[0], ordered[-1]
+        touched = subprocess.run(["git", "log", "--format=%h", f"{first}..{last}", "--", "mave", "baselines"],
+                                 cwd=root, capture_output=True, text=True, check=True).stdout.split()
+        words += (f", from {first[:7]} to {last[:7]}; {len(touched)} commits between them change mave/ or "
+                  "baselines/. tests/test_numbers.py checks that short runs of sac (compiled) and mave (eager) "
+                  "on Hopper-v5 still give the values recorded before the speed changes, on a CPU with AVX-512 "
+                  "(skipped elsewhere): it guards changes meant to leave numbers alone, not a change of an "
+                  "algorithm's reading, which the runs' config.json would show")
+    except (subprocess.CalledProcessError, OSError, IndexError):
+        words += "; the order of the commits is not known without the repository's history"
+    return words
+
+
 def claims_table(runs: pd.DataFrame, bench: dict | None,
-                 ran: set[tuple[str, str]] | None = None) -> pd.DataFrame:
+                 ran: set[tuple[str, str]] | None = None, plan: dict | None = None) -> pd.DataFrame:
     """Every claim on every task with runs; `runs` is per_run of the complete runs. With `ran`, the
     (algo, env) pairs with a run in the record, complete or not, a row appears only on a task where
-    each of its arms ran: a task the grid runs with a few arms (tier 3) gets their rows alone."""
+    each of its arms ran: a task the grid runs with a few arms gets their rows alone. With `plan`
+    (`read_plan`), the primary family's rows take its Holm-corrected verdicts, the secondary tests
+    fixed before their runs are added, and each row says which family it is in."""
     rows = []
     tasks = sorted(runs["env"].unique()) if not runs.empty else []
     for env in tasks:
         found = []  # (the row's arms, the row)
         for b in BASELINES:
             found.append((("mave-lin", b), compare(CLAIMS["1"], runs, env, "mave-lin", b, +1, b=b)))
+            if b == "sac":  # the primary family's second policy
+                found.append((("mave-lin-squashed", "sac-squashed"),
+                              compare(CLAIMS["1"], runs, env, "mave-lin-squashed", "sac-squashed", +1, b="sac-squashed")))
             found.append((("mave", b), compare(CLAIMS["1"], runs, env, "mave", b, +1, b=b)))
         for b in BASELINES:
             found.append((("mave-lin", b), spread(CLAIMS["2"], runs, env, "mave-lin", b)))
         for b in ("mave-lin", "mave", "sac", "brac", "mbpo"):
             found.append((("td3", b), compare(CLAIMS["4"], runs, env, "td3", b, -1, b=b)))
-        for algo in ("mave-offline-mid", "sac-offline-mid"):
-            found.append(((algo,), offline_keep(CLAIMS["5"], runs, env, algo)))
+        found.append((("mave-offline-mid",), offline_keep(CLAIMS["5"], runs, env, "mave-offline-mid", "sac-offline-mid")))
         for suffix in ("r", "p", "q"):
             found.append(((f"mave-lin-{suffix}", "mave-lin"),
                           compare(CLAIMS["6"], runs, env, f"mave-lin-{suffix}", "mave-lin", -1,
@@ -294,9 +490,12 @@ def claims_table(runs: pd.DataFrame, bench: dict | None,
         found.append((("mave-lin",), model_claim(CLAIMS["8"], runs, env, "mave-lin")))
         for probe, words in PROBES.items():
             found.append(((probe, "mave-lin"), compare(CLAIMS["H"], runs, env, probe, "mave-lin", +1, b=words)))
-        found.append((("mave-lin-squashed", "sac-squashed"),
-                      compare(CLAIMS["H"], runs, env, "mave-lin-squashed", "sac-squashed", +1,
-                              b="the squashed policy, against SAC under it")))
+        for arm, base in (("sac-noise-var", "sac"), ("mave-lin-noise-var", "mave-lin")):
+            found.append(((arm, base), compare(CLAIMS["N"], runs, env, arm, base, +1, b=base)))
+        for planned in (plan or {}).get("secondary", []):
+            if planned["task"] == env:
+                a, b = planned["arms"]
+                found.append(((a, b), planned_row(CLAIMS[str(planned["claim"])], runs, planned)))
         rows += [r for arms, r in found if ran is None or all((a, env) in ran for a in arms)]
     for env, target in PAPER_NUMBERS.items():
         rows.append(level(CLAIMS["3"], runs, env, "mave-lin", target))
@@ -307,57 +506,98 @@ def claims_table(runs: pd.DataFrame, bench: dict | None,
     if table.empty:
         return table
     table["_order"] = table["claim"].str.split(".").str[0].map(order)
-    return table.sort_values("_order", kind="stable").drop(columns="_order").reset_index(drop=True)
+    table = table.sort_values("_order", kind="stable").drop(columns="_order").reset_index(drop=True)
+    return mark_family(table, primary_family(runs, plan)) if plan else table
 
 
 def arm_summary(runs: pd.DataFrame) -> pd.DataFrame:
     """Per task and arm: complete runs, their mean final return, their mean k at the last
     evaluation (`mave`'s literal k is near 0 at this budget), and the mean over runs of the
-    largest policy std a run logged (a std that runs away leaves nearly every action clipped);
+    largest policy std each run logged (a std that runs away leaves nearly every action clipped);
     blank for an arm without k or std. `runs` is per_run of the complete runs."""
+    std_col = "mean of each run's largest policy std"
     out = runs.groupby(["env", "algo"]).agg(**{"complete runs": ("seed", "nunique"),
                                                "mean final return": ("final_return", "mean"),
                                                "k at the end": ("k_end", "mean"),
-                                               "largest policy std": ("std_max", "mean")}).reset_index()
+                                               std_col: ("std_max", "mean")}).reset_index()
     out["mean final return"] = out["mean final return"].map(lambda v: f"{v:,.0f}")
-    for col, spec in (("k at the end", ".2g"), ("largest policy std", ".3g")):
+    for col, spec in (("k at the end", ".2g"), (std_col, ".3g")):
         out[col] = out[col].map(lambda v, spec=spec: "" if np.isnan(v) else format(v, spec))
     return out
 
 
-def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, pd.DataFrame]:
+def verdict_kind(v: str) -> str:
+    """A verdict without its particulars, for the page's count."""
+    v = v.split(" (")[0].split(";")[0]
+    return v.replace("undecided: ", "").split(":")[0].strip()
+
+
+def answer_section(family: pd.DataFrame, table: pd.DataFrame, level: float) -> str:
+    """The page's first screen: the primary family's verdicts, what else is decided, what would
+    decide the rest."""
+    shown = family.copy()
+    if not shown.empty:
+        shown["Welch 95%"] = shown["Welch 95%"].map(lambda t: "" if np.isnan(t[0]) else f"[{t[0]:.0f}, {t[1]:.0f}]")
+        for col in ("MAVE's mean", "SAC's mean", "difference"):
+            shown[col] = shown[col].map(lambda v: "" if np.isnan(v) else f"{v:,.0f}")
+        for col in ("p", "Holm p"):
+            shown[col] = shown[col].map(lambda v: "" if np.isnan(v) else f"{v:.3g}")
+    decided = table[(table["family"] == "secondary (exploratory)")
+                    & table["verdict"].isin(["reproduced", "contradicted"])] if not table.empty else table
+    lines = [ANSWER_BEGIN, "",
+             f"**Does MAVE beat SAC?** The primary comparison, fixed before its runs: MAVE's final return against "
+             f"SAC's per task and policy at 100k steps, Welch's test, Holm-corrected over its {len(family)} tests "
+             f"at a family-wise {level:.0%}.", "",
+             markdown(shown) if not shown.empty else "(no primary comparison has runs yet)", "",
+             "**What else is decided** (secondary rows, each at an uncorrected 5%: exploratory, so about one in "
+             "twenty of the rows tested would be decided by chance alone):", ""]
+    if decided is None or decided.empty:
+        lines.append("- nothing")
+    for _, r in (decided.iterrows() if decided is not None else []):
+        lines.append(f"- {r['claim']}, {r['task']}: {r['arms (complete runs)']}, {r['final return']} "
+                     f"({r['test (fixes the verdict)']}): {r['verdict']}")
+    lines += ["", "**What would decide the rest**: the primary rows' last column; a claim about late training that "
+              "stays open here needs the paper's budget (1M-3M steps), which no run of this record has.", "",
+              ANSWER_END]
+    return "\n".join(lines)
+
+
+def section(results: Path, bench_path: Path | None, command: str, plan: dict | None = None) -> tuple[dict, pd.DataFrame]:
+    """The page's three generated parts (answer, tables, runs), by marker, and the claims table."""
+    plan = read_plan() if plan is None else plan
     df = load_runs(results, PROFILE, strict=True)
     bench = json.loads(Path(bench_path).read_text()) if bench_path and Path(bench_path).exists() else None
-    runs = per_run(complete_runs(df))  # once: the claims, the arm summary and the bound table share it
+    done = complete_runs(df)
+    runs = per_run(done)  # once: the claims, the arm summary and the bound table share it
     ran = set(zip(df["algo"], df["env"])) if not df.empty else set()
-    table = claims_table(runs, bench, ran)
+    table = claims_table(runs, bench, ran, plan)
+    family = primary_family(runs, plan) if not runs.empty else pd.DataFrame()
     states = (df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
               if not df.empty else {})
     counts = arm_summary(runs) if not runs.empty else pd.DataFrame()
     bounds = forces.bound_table(forces.read_forces(results, PROFILE), runs)
-    kinds = table["verdict"].str.split(" \\(").str[0].str.replace("undecided: ", "", regex=False) if not table.empty else []
-    verdicts = pd.Series(kinds).value_counts().to_dict() if len(kinds) else {}
+    verdicts = table["verdict"].map(verdict_kind).value_counts().to_dict() if not table.empty else {}
     tested = int((table["test (fixes the verdict)"] != "").sum()) if not table.empty else 0
     text = [BEGIN, "", f"Made by `{command}` from {results} (profile `{PROFILE}`) and {bench_path}. "
             f"Runs found: {', '.join(f'{n} {s}' for s, n in sorted(states.items())) or 'none'}; only complete "
             f"runs count. Final return: the mean of a run's last 10% of evaluations; AUC: {stats.AUC_WORDS} "
-            f"Intervals in the final return and AUC columns: 95% percentile bootstrap of the difference of "
-            f"means (claim 2: of the sds; claim 5: of the paired change), {REPS:,} resamples, runs resampled "
-            "within each arm; with 3-5 runs an arm they are too narrow to decide by (about 20% false verdicts "
-            "at 3 against 3 runs of one algorithm). The verdict is fixed by the test column instead: Welch's "
-            "95% t interval of the difference of means (claim 2: Brown-Forsythe's, Welch's on the mean "
-            "absolute deviations from each arm's median; claim 5: Student's, on the paired change), which "
-            "keep near 5% there. A level (claims 3, 5b) gets Student's 95% t interval of the mean; a "
-            "model error (claim 8), its runs' range. "
-            f"Fewer than {MIN_RUNS_VERDICT} complete runs in an arm leave a row undecided; a row appears only on a "
-            "task where each of its arms has a run in the record, complete or not. "
-            f"{tested} rows have a test; no correction is made for their number, so where no arm differed "
-            "about one in twenty of them would still be decided by chance.", "",
+            f"Intervals in the final return and AUC columns: 95% percentile bootstrap of the difference "
+            f"(claim 2: of the spreads; claim 5: of the paired change), {REPS:,} resamples, runs resampled "
+            "within each arm; with 3-5 runs an arm they are too narrow to decide by. The verdict is fixed by "
+            "the test column instead: Welch's 95% t interval of the difference of means (claim 2: "
+            "Brown-Forsythe's, Welch's on the mean absolute deviations from each arm's median; claim 5: "
+            "Student's, on the paired change; claim 7: Welch's on the size of the bias, the absolute q_bias). A level "
+            "(claims 3, 5b) gets Student's 95% t interval of the mean; a model error (claim 8), its runs' range. "
+            f"Fewer than {MIN_RUNS_VERDICT} complete runs in an arm leave a row undecided, and so does an "
+            "interval of zero width; a row appears only on a task where each of its arms has a run in the "
+            f"record. {tested} rows have a test: the primary rows take the family's Holm-corrected verdict; "
+            "the rest are secondary, each at an uncorrected 5%, and exploratory.", "",
             f"Versions the runs recorded (config.json): {versions_words(results)}.", "",
+            f"Commits: {commits_words(results, runs) if not runs.empty else 'no runs'}.", "",
             "Verdicts: " + (", ".join(f"{n} {v}" for v, n in sorted(verdicts.items())) or "none") + ".", "",
             markdown(table) if not table.empty else "(no claim could be computed: no runs)", "",
             "Complete runs per task and arm, with their mean final return, the k their target ended at "
-            "and the largest policy std they logged (a single run's number is a curve, not evidence):", "",
+            "and the mean over runs of the largest policy std each logged:", "",
             markdown(counts) if not counts.empty else "(none)", "",
             f"Where the policy's means sit, per complete run with a {forces.FILE} (the paper's clipped "
             "Normal only; `record_std_forces` writes one at every checkpoint, `mave std-forces` at one): "
@@ -366,15 +606,33 @@ def section(results: Path, bench_path: Path | None, command: str) -> tuple[str, 
             f"and at how many checkpoints one action's mean is at a bound at {forces.PINNED:.0%} of "
             "states or more:", "",
             markdown(bounds) if not bounds.empty else "(none)", "", END]
-    return "\n".join(text), table
+    per_run_rows = run_table(done, runs, results) if not runs.empty else pd.DataFrame()
+    runs_text = [RUNS_BEGIN, "", f"Every complete run ({PLATEAU_WORDS}; the curves are in the figures):", "",
+                 markdown(per_run_rows) if not per_run_rows.empty else "(none)", "", RUNS_END]
+    level = float(((plan or {}).get("primary") or {}).get("level", 0.05))
+    return {"answer": answer_section(family, table, level), "claims": "\n".join(text),
+            "runs": "\n".join(runs_text)}, table
 
 
-def write(results: Path, doc: Path, bench: Path | None, command: str = "make claims") -> pd.DataFrame:
-    """Replace the generated section of `doc` (the hand-written text around it is kept)."""
+MARKERS = {"answer": (ANSWER_BEGIN, ANSWER_END), "claims": (BEGIN, END), "runs": (RUNS_BEGIN, RUNS_END)}
+
+
+def write(results: Path, doc: Path, bench: Path | None, command: str = "make claims", plan: dict | None = None) -> pd.DataFrame:
+    """Replace the generated sections of `doc` (the hand-written text around them is kept)."""
     if not Path(results).is_dir():
         raise ValueError(f"RESULTS folder '{results}' does not exist; nothing written")
-    new, table = section(results, bench, command)
-    replace_marked(doc, BEGIN, END, new, head="# The paper's claims, and what we measured\n")
+    parts, table = section(results, bench, command, plan)
+    doc = Path(doc)
+    page = doc.read_text() if doc.exists() else "# The paper's claims, and what we measured\n"
+    # a page without a part gets it where it belongs: the answer under the title, the runs after the tables
+    if ANSWER_BEGIN not in page:
+        title, _, rest = page.partition("\n")
+        page = f"{title}\n\n{ANSWER_BEGIN}\n{ANSWER_END}\n" + rest
+    if RUNS_BEGIN not in page and END in page:
+        page = page.replace(END, f"{END}\n\n{RUNS_BEGIN}\n{RUNS_END}", 1)
+    for name, part in parts.items():
+        page = put_marked(page, *MARKERS[name], part)
+    write_atomic(doc, page)
     return table
 
 

@@ -20,18 +20,26 @@ def markdown(df: pd.DataFrame, digits: int = 1) -> str:
     return "\n".join(lines)
 
 
-def replace_marked(doc: Path, begin: str, end: str, section: str, head: str = "") -> None:
-    """Put `section` (which starts with `begin` and ends with `end`) in place of the marked part of
-    `doc`, keeping the hand-written text around it; appended, after `head` for a new file, where
-    there is none. Written to a temporary file and renamed."""
+def put_marked(text: str, begin: str, end: str, section: str) -> str:
+    """`text` with `section` (which starts with `begin` and ends with `end`) in place of its marked
+    part, or appended where it has none."""
+    if begin in text and end in text:
+        before, rest = text.split(begin, 1)
+        return before + section + rest.split(end, 1)[1]
+    return text.rstrip("\n") + ("\n\n" if text.strip() else "") + section + "\n"
+
+
+def write_atomic(doc: Path, text: str) -> None:
+    """Written to a temporary file and renamed, so no reader sees half a page."""
     doc = Path(doc)
-    old = doc.read_text() if doc.exists() else head
-    if begin in old and end in old:
-        before, rest = old.split(begin, 1)
-        whole = before + section + rest.split(end, 1)[1]
-    else:
-        whole = old.rstrip("\n") + ("\n\n" if old.strip() else "") + section + "\n"
     doc.parent.mkdir(parents=True, exist_ok=True)
     tmp = doc.with_suffix(".tmp")
-    tmp.write_text(whole)
+    tmp.write_text(text)
     tmp.replace(doc)
+
+
+def replace_marked(doc: Path, begin: str, end: str, section: str, head: str = "") -> None:
+    """Put `section` in place of the marked part of `doc`, keeping the hand-written text around it;
+    appended, after `head` for a new file, where there is none (`put_marked`, `write_atomic`)."""
+    doc = Path(doc)
+    write_atomic(doc, put_marked(doc.read_text() if doc.exists() else head, begin, end, section))

@@ -73,6 +73,42 @@ def welch_ci(x: np.ndarray, y: np.ndarray, level: float = 0.95) -> tuple[float, 
     return float(diff - half), float(diff + half)
 
 
+def welch_p(x: np.ndarray, y: np.ndarray) -> float:
+    """Welch's two-sided p-value for mean(x) = mean(y); nan where `welch_ci` gives no interval."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if np.isnan(welch_ci(x, y)[0]):
+        return float("nan")
+    vx, vy = x.var(ddof=1) / len(x), y.var(ddof=1) / len(y)
+    df = (vx + vy) ** 2 / (vx**2 / (len(x) - 1) + vy**2 / (len(y) - 1))
+    return float(2 * student_t.sf(abs(x.mean() - y.mean()) / np.sqrt(vx + vy), df))
+
+
+def holm(p: list[float]) -> list[float]:
+    """Holm's step-down adjusted p-values for one family (nan: a test that could not run, counted
+    in the family's size and never rejected)."""
+    m = len(p)
+    order = sorted(range(m), key=lambda i: (np.isnan(p[i]), p[i]))
+    adjusted, running = [float("nan")] * m, 0.0
+    for rank, i in enumerate(order):
+        if np.isnan(p[i]):
+            continue
+        running = max(running, min(1.0, (m - rank) * p[i]))
+        adjusted[i] = running
+    return adjusted
+
+
+def runs_to_detect(x: np.ndarray, y: np.ndarray, alpha: float, most: int = 1000) -> int | None:
+    """Runs an arm at which Welch's (1 - alpha) interval would exclude 0, if the difference and the
+    spread were what x and y measured (df of equal arms, 2n - 2); None for no difference."""
+    diff, spread = abs(np.mean(x) - np.mean(y)), np.var(x, ddof=1) + np.var(y, ddof=1)
+    if diff == 0 or np.isnan(spread):
+        return None
+    for n in range(2, most + 1):
+        if student_t.ppf(1 - alpha / 2, 2 * n - 2) * np.sqrt(spread / n) < diff:
+            return n
+    return None
+
+
 def t_ci(x: np.ndarray, level: float = 0.95) -> tuple[float, float]:
     """Student's t interval of mean(x) (one sample: a paired change, a level)."""
     x = np.asarray(x, dtype=float)

@@ -597,3 +597,23 @@ def test_versions_words_counts_each_version_a_record_mixes(tmp_path):
         json.dumps({"versions": {"mujoco": "4.1.0", "torch": "2.13.0", "cpu": "AMD EPYC (AVX2)"}}))
     assert version_counts(tmp_path)["cpu"] == {"not recorded": 2, "AMD EPYC (AVX2)": 1}
     assert versions_words(tmp_path).startswith("cpu AMD EPYC (AVX2) (1 runs) and not recorded (2 runs), ")
+
+
+def test_welch_p_and_holm_match_scipy_and_the_step_down_rule():
+    from scipy.stats import ttest_ind
+    x, y = np.array([1.0, 2.0, 3.0, 2.5]), np.array([4.0, 6.0, 8.0, 7.0])
+    assert stats.welch_p(x, y) == pytest.approx(ttest_ind(x, y, equal_var=False).pvalue, rel=1e-9)
+    assert np.isnan(stats.welch_p(np.full(3, 1.0), np.full(3, 2.0)))
+    # p sorted 0.01, 0.02, 0.03, nan: 4 x 0.01, then max(0.04, 3 x 0.02), then max(0.06, 2 x 0.03)
+    assert stats.holm([0.03, 0.01, float("nan"), 0.02]) == pytest.approx([0.06, 0.04, float("nan"), 0.06], nan_ok=True)
+    assert stats.holm([0.5, 0.001]) == pytest.approx([0.5, 0.002])
+
+
+def test_runs_to_detect_is_the_first_n_whose_interval_excludes_zero():
+    from scipy.stats import t as student_t
+    x, y = np.array([300.0, 500.0, 700.0]), np.array([100.0, 300.0, 200.0])
+    n = stats.runs_to_detect(x, y, 0.0125)
+    spread = x.var(ddof=1) + y.var(ddof=1)
+    half = lambda k: student_t.ppf(1 - 0.0125 / 2, 2 * k - 2) * np.sqrt(spread / k)  # noqa: E731
+    assert half(n) < 300 <= half(n - 1)
+    assert stats.runs_to_detect(x, x, 0.05) is None

@@ -1,10 +1,15 @@
 """docs/CLAIMS.md's command on synthetic CSVs: a claim reproduced, one contradicted, one with too
 few runs to decide, unfinished runs ignored, the generated section replaced in place."""
 import json
+import re
+from pathlib import Path
+
+import numpy as np
 
 from analysis import claims
 from tests.synthetic import write_run
 
+ROOT = Path(__file__).resolve().parent.parent
 STEPS = list(range(1000, 11000, 1000))
 
 
@@ -49,12 +54,12 @@ def test_claims_table_verdicts(tmp_path):
     assert find(table, "1.", "mave-lin - sac")["verdict"] == "reproduced"  # 1010 against 520
     # decided here, at 100k steps; a late-training claim left open would need the paper's budget
     assert find(table, "1.", "mave-lin - sac")["decided by"].startswith("this budget")
-    assert find(table, "2.", "sd mave-lin - sd sac")["decided by"] == claims.PAPER_BUDGET
+    assert find(table, "2.", "spread mave-lin - sac")["decided by"] == claims.PAPER_BUDGET
     assert find(table, "4.", "td3 - mave-lin")["verdict"] == "contradicted"  # TD3 is the best here
     assert find(table, "1.", "mave-lin - brac")["verdict"].startswith("undecided: too few runs (brac 2")
     assert find(table, "1.", "mave-lin - mbpo")["verdict"].startswith("undecided: too few runs (mbpo 0")
     assert find(table, "5.", "mave-offline-mid")["verdict"] == "contradicted"  # it lost half off-line
-    assert find(table, "7.", "q_bias mave-lin - sac")["verdict"] == "reproduced"
+    assert find(table, "7.", "bias size mave-lin - sac")["verdict"] == "reproduced"  # sac overestimates, mave-lin less
     slow = find(table, "H.", "mave-lin-slow - mave-lin")
     boot_lo = float(slow["final return"].split("[")[1].split(",")[0])
     welch_lo = float(slow["test (fixes the verdict)"].split("[")[1].split(",")[0])
@@ -66,14 +71,17 @@ def test_claims_table_verdicts(tmp_path):
     assert find(table, "3.", "mave-lin", "Walker2d-v5")["final return"] == "not run"
     # mave's extra 8.3 ms against mbpo's 58.3: 14%, under the quarter fixed in advance
     cost = find(table, "9.", "mave, sac, mbpo")
-    assert find(table, "2.", "sd mave-lin - sd sac")["verdict"] == "undecided at this budget"  # sd 10 vs 20, n = 3
+    assert find(table, "2.", "spread mave-lin - sac")["verdict"] == "undecided at this budget"  # sd 10 vs 20, n = 3
     assert cost["verdict"] == "reproduced" and "14%" in cost["final return"]
     text = doc.read_text()
-    assert text.startswith("# head\n\nreading by hand") and text.rstrip().endswith("tail") and "\nold\n" not in text
+    # the answer is the first screen, under the title; the hand-written text and the tail are kept
+    assert text.startswith("# head\n\n" + claims.ANSWER_BEGIN + "\n\n**Does MAVE beat SAC?**")
+    assert "reading by hand" in text and text.rstrip().endswith("tail") and "\nold\n" not in text
+    assert text.index(claims.END) < text.index(claims.RUNS_BEGIN) < text.index("tail")
     assert "17 complete, 3 running" in text  # mbpo's runs counted as unfinished, not used
     assert "too few runs" in text.split("Verdicts: ")[1].split("\n")[0]
     tested = (table["test (fixes the verdict)"] != "").sum()
-    assert tested >= 6 and f"{tested} rows have a test; no correction" in text
+    assert tested >= 6 and f"{tested} rows have a test: the primary rows take" in text
     # the per-arm summary: mean final return (1010 for mave-lin's three runs), k at the end, the mean
     # of each run's largest std (3, 4, 5), blank without k or std
     assert "| Hopper-v5 | mave-lin | 3 | 1,010 | 1 | 4 |" in text and "| Hopper-v5 | sac | 3 | 520 |  |  |" in text
@@ -92,9 +100,11 @@ def test_a_task_run_with_a_few_arms_gets_their_rows_alone(tmp_path):
     table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None)
     cheetah = table[table["task"] == "HalfCheetah-v5"]
     assert find(table, "1.", "mave-lin - sac", "HalfCheetah-v5")["verdict"] == "reproduced"
-    assert find(table, "7.", "q_bias mave-lin - sac", "HalfCheetah-v5")["verdict"] == "not reproduced"  # equal
+    # both underestimate alike: nothing for MAVE to avoid, and the row says so
+    assert find(table, "7.", "bias size mave-lin - sac", "HalfCheetah-v5")["verdict"] == \
+        "not testable: sac does not overestimate here (no bias shown); mave-lin's bias is not shown different"
     arms = set(cheetah["arms (complete runs)"].str.split(" \\(").str[0])
-    assert arms == {"mave-lin - sac", "sd mave-lin - sd sac", "q_bias mave-lin - sac", "mave-lin"}, arms
+    assert arms == {"mave-lin - sac", "spread mave-lin - sac", "bias size mave-lin - sac", "mave-lin"}, arms
     assert find(table, "1.", "mave-lin - mbpo")["verdict"].startswith("undecided: too few runs (mbpo 0")
     assert len(table[table["task"] == "Hopper-v5"]) > 3 * len(cheetah)
 
@@ -157,3 +167,103 @@ def test_bound_table_reads_each_complete_runs_std_forces(tmp_path):
     (free / "std_forces.csv").write_text("dim,share\n0,1.0\n")
     with pytest.raises(ValueError, match="sac/Hopper-v5/seed_0/std_forces.csv: columns"):
         forces.read_forces(tmp_path, "evidence")
+
+
+def test_the_primary_family_is_holm_corrected_and_answers_first(tmp_path):
+    """Three comparisons named before the runs, one without runs (it counts in the family's size):
+    one clear, one with an uncorrected p of about 0.04 that Holm (2 x 0.04, the second of three) leaves undecided; the
+    page's first screen gives them."""
+    near = [1000.0, 1100.0, 1200.0, 1050.0, 1150.0]
+    for seed in range(5):
+        write_run(tmp_path, "mave-lin", "Hopper-v5", seed, STEPS, [2000.0 + 10 * seed] * 10, profile="evidence")
+        write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [1000.0 + 10 * seed] * 10, profile="evidence")
+        write_run(tmp_path, "mave-lin-squashed", "Hopper-v5", seed, STEPS, [near[seed] + 120.0] * 10, profile="evidence")
+        write_run(tmp_path, "sac-squashed", "Hopper-v5", seed, STEPS, [near[seed]] * 10, profile="evidence")
+    plan = {"primary": {"level": 0.05, "comparisons": [
+        {"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin", "sac"]},
+        {"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin-squashed", "sac-squashed"]},
+        {"claim": "1", "task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"]}]}, "secondary": []}
+    from analysis import stats
+    p = stats.welch_p(np.array(near) + 120.0, np.array(near))
+    assert 0.025 < p < 0.05  # decided alone, not after the correction
+    doc = tmp_path / "CLAIMS.md"
+    doc.write_text("# Claims\n\nby hand\n")
+    table = claims.write(tmp_path, doc, None, plan=plan)
+    assert find(table, "1.", "mave-lin - sac")["verdict"] == "reproduced"
+    squashed = find(table, "1.", "mave-lin-squashed - sac-squashed")
+    assert squashed["verdict"] == "undecided at this budget" and squashed["family"].startswith("primary")
+    assert f"Holm p {min(1.0, 2 * p):.3g}" in squashed["test (fixes the verdict)"]
+    assert set(table[~table["family"].str.startswith("primary")]["family"]) == {"secondary (exploratory)"}
+    first = doc.read_text().split(claims.ANSWER_END)[0]
+    assert "**Does MAVE beat SAC?**" in first and "| Hopper-v5 | the squashed policy | mave-lin-squashed |" in first
+    assert "about " in first.split("mave-lin-squashed")[1]  # what would decide it: runs an arm
+
+
+def test_a_planned_secondary_test_uses_only_its_seeds(tmp_path):
+    for seed in range(10):  # seeds 0-2 of the lead far above, the new seeds level with sac
+        write_run(tmp_path, "mave-lin-slow", "Hopper-v5", seed, STEPS, [5000.0 if seed < 3 else 1000.0 + seed] * 10,
+                  profile="evidence")
+        write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [1000.0 - seed] * 10, profile="evidence")
+    planned = {"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin-slow", "sac"], "seeds": ["3-9", "5-9"]}
+    runs = claims.per_run(claims.complete_runs(claims.load_runs(tmp_path, "evidence")))
+    out = claims.planned_row(claims.CLAIMS["1"], runs, planned)
+    assert out["arms (complete runs)"] == "mave-lin-slow - sac (7 / 5), seeds 3-9 / 5-9"
+    assert out["final return"].startswith("1006 vs 993")  # seeds 3-9: 1006 on average; sac's 5-9: 993
+
+
+def test_plateau_is_the_longest_span_without_a_ten_percent_rise():
+    import pandas as pd
+    run = pd.DataFrame({"step": [1000, 2000, 3000, 4000, 5000, 6000],
+                        "return_mean": [100.0, 500.0, 520.0, 540.0, 1000.0, 1010.0]})
+    # best 500 at 2k; 520 and 540 rise by less than 100 (10% of 1,000): a plateau of 3k until 5k
+    assert claims.plateau_steps(run) == 3000
+
+
+def generated_and_hand(page: str, markers) -> tuple[str, str]:
+    """A page's generated parts (between markers) and the hand-written rest."""
+    generated, hand = [], page
+    for begin, end in markers:
+        if begin in hand and end in hand:
+            before, rest = hand.split(begin, 1)
+            inside, after = rest.split(end, 1)
+            generated.append(inside)
+            hand = before + after
+    return "\n".join(generated), hand
+
+
+def measured_numbers(text: str) -> set[str]:
+    """The numbers of a text that read as measurements: three digits or more, or a decimal point,
+    and not a date, a budget (100k, 1M) or an equation's or claim's number."""
+    text = re.sub(r"\d{4}-\d{2}-\d{2}", " ", text)
+    found = set()
+    for m in re.finditer(r"(?<![\w.])-?\d[\d,]*(?:\.\d+)?(?![\w])", text):
+        token = m.group(0).replace(",", "").lstrip("-")
+        if text[m.end():m.end() + 1] in ("k", "M"):
+            continue
+        if "." in token or len(token) >= 3:
+            found.add(token)
+    return found
+
+
+def test_the_claims_page_is_what_make_claims_writes_and_its_prose_quotes_only_the_tables(tmp_path, monkeypatch):
+    """make claims on the committed record rewrites docs/CLAIMS.md unchanged, and every measured
+    number in its hand-written text is one the generated tables (or the evidence grid and profile)
+    hold: a number typed by hand that disagrees with the CSVs fails here."""
+    import shutil
+    page = ROOT / "docs" / "CLAIMS.md"
+    copy = tmp_path / "CLAIMS.md"
+    shutil.copy(page, copy)
+    monkeypatch.chdir(ROOT)  # the page names the record as make claims does, by its relative path
+    claims.write(Path("docs/evidence"), copy, Path("docs/BENCHMARKS.json"))
+    import subprocess
+    shallow = subprocess.run(["git", "rev-parse", "--is-shallow-repository"], cwd=ROOT, capture_output=True,
+                             text=True).stdout.strip() != "false"
+    drop = (lambda t: re.sub(r"(?m)^Commits: .*$", "", t)) if shallow else (lambda t: t)  # noqa: E731
+    assert drop(copy.read_text()) == drop(page.read_text()), "docs/CLAIMS.md is not what make claims writes: run make claims"
+    generated, hand = generated_and_hand(page.read_text(), claims.MARKERS.values())
+    assert len(hand.splitlines()) <= 90, "the hand-written text has grown past about 80 lines"
+    config = "".join((ROOT / "sweeps" / f).read_text() for f in ("grids/evidence.yaml", "profiles/evidence.yaml"))
+    known = measured_numbers(generated) | measured_numbers(config)
+    stray = measured_numbers(hand) - known
+    assert not stray, f"numbers in the hand-written text that no table holds: {sorted(stray)}"
+    assert measured_numbers("ends at 281 of 1,000; k 0.35 at 2026-12-17, 100k steps, claim 7") == {"281", "1000", "0.35"}

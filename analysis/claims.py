@@ -611,14 +611,34 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
                  markdown(per_run_rows) if not per_run_rows.empty else "(none)", "", RUNS_END]
     level = float(((plan or {}).get("primary") or {}).get("level", 0.05))
     return {"answer": answer_section(family, table, level), "claims": "\n".join(text),
-            "runs": "\n".join(runs_text)}, table
+            "runs": "\n".join(runs_text), "readme": readme_section(family, table)}, table
 
 
 MARKERS = {"answer": (ANSWER_BEGIN, ANSWER_END), "claims": (BEGIN, END), "runs": (RUNS_BEGIN, RUNS_END)}
+README_BEGIN, README_END = "<!-- evidence:begin -->", "<!-- evidence:end -->"
 
 
-def write(results: Path, doc: Path, bench: Path | None, command: str = "make claims", plan: dict | None = None) -> pd.DataFrame:
-    """Replace the generated sections of `doc` (the hand-written text around them is kept)."""
+def readme_section(family: pd.DataFrame, table: pd.DataFrame) -> str:
+    """The README's evidence bullets, from the same tables as the claims page's first screen."""
+    lines = [README_BEGIN, "**Does MAVE beat SAC?** At 100k steps, the primary comparison of "
+             "[docs/CLAIMS.md](docs/CLAIMS.md) (Welch's test, Holm-corrected over its 4 rows):"]
+    for _, r in family.iterrows():
+        mave, sac = r["MAVE's mean"], r["SAC's mean"]
+        lines.append(f"- {r['task']}, {r['policy']}: not run yet." if np.isnan(mave) else
+                     f"- {r['task']}, {r['policy']}: `{r['MAVE']}` {mave:,.0f} against `{r['SAC']}` {sac:,.0f} "
+                     f"({r['runs']} runs): {r['verdict']}.")
+    decided = table[(table["family"] == "secondary (exploratory)") & table["verdict"].isin(["reproduced", "contradicted"])]
+    lines.append(f"- Secondary rows decided (exploratory, uncorrected): {len(decided)}"
+                 + (": " + "; ".join(f"claim {r['claim'].split('.')[0]} on {r['task']} {r['verdict']}"
+                                     for _, r in decided.iterrows()) if len(decided) else "") + ".")
+    lines.append(README_END)
+    return "\n".join(lines)
+
+
+def write(results: Path, doc: Path, bench: Path | None, command: str = "make claims", plan: dict | None = None,
+          readme: Path | None = None) -> pd.DataFrame:
+    """Replace the generated sections of `doc` (the hand-written text around them is kept), and the
+    evidence bullets of `readme` where it has their markers."""
     if not Path(results).is_dir():
         raise ValueError(f"RESULTS folder '{results}' does not exist; nothing written")
     parts, table = section(results, bench, command, plan)
@@ -630,9 +650,12 @@ def write(results: Path, doc: Path, bench: Path | None, command: str = "make cla
         page = f"{title}\n\n{ANSWER_BEGIN}\n{ANSWER_END}\n" + rest
     if RUNS_BEGIN not in page and END in page:
         page = page.replace(END, f"{END}\n\n{RUNS_BEGIN}\n{RUNS_END}", 1)
-    for name, part in parts.items():
-        page = put_marked(page, *MARKERS[name], part)
+    for name, (begin, end) in MARKERS.items():
+        page = put_marked(page, begin, end, parts[name])
     write_atomic(doc, page)
+    if readme is not None and Path(readme).exists() and README_BEGIN in Path(readme).read_text():
+        text = Path(readme).read_text()
+        write_atomic(readme, put_marked(text, README_BEGIN, README_END, parts["readme"]))
     return table
 
 
@@ -641,8 +664,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--results", default="docs/evidence")
     parser.add_argument("--doc", default="docs/CLAIMS.md")
     parser.add_argument("--bench", default="docs/BENCHMARKS.json")
+    parser.add_argument("--readme", default="README.md", help="whose evidence bullets to rewrite")
     args = parser.parse_args(argv)
-    table = exit_on_bad_input(write, Path(args.results), Path(args.doc), Path(args.bench))
+    table = exit_on_bad_input(write, Path(args.results), Path(args.doc), Path(args.bench), "make claims", None,
+                              Path(args.readme))
     print(f"wrote {args.doc}: {len(table)} rows")
 
 

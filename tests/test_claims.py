@@ -253,8 +253,11 @@ def test_the_claims_page_is_what_make_claims_writes_and_its_prose_quotes_only_th
     page = ROOT / "docs" / "CLAIMS.md"
     copy = tmp_path / "CLAIMS.md"
     shutil.copy(page, copy)
+    readme = tmp_path / "README.md"
+    shutil.copy(ROOT / "README.md", readme)
     monkeypatch.chdir(ROOT)  # the page names the record as make claims does, by its relative path
-    claims.write(Path("docs/evidence"), copy, Path("docs/BENCHMARKS.json"))
+    claims.write(Path("docs/evidence"), copy, Path("docs/BENCHMARKS.json"), readme=readme)
+    assert readme.read_text() == (ROOT / "README.md").read_text(), "README's evidence bullets are stale: make claims"
     import subprocess
     shallow = subprocess.run(["git", "rev-parse", "--is-shallow-repository"], cwd=ROOT, capture_output=True,
                              text=True).stdout.strip() != "false"

@@ -50,15 +50,23 @@ def quick_examples() -> list[tuple[str, str]]:
             if line.rstrip().endswith("# seconds")]
 
 
-def test_the_quick_examples_run_in_document_order(tmp_path):
+def committed_figures() -> dict[str, int]:
+    return {str(p): p.stat().st_mtime_ns for p in (ROOT / "paper_figures").rglob("*") if p.is_file()}
+
+
+def test_the_quick_examples_run_in_document_order_and_leave_the_committed_figures_alone(tmp_path):
+    """Each `# seconds` example runs as written (RESULTS moved to a temporary folder, FIGURES left
+    unset): the smoke sweep draws beside its runs and never over paper_figures/."""
     examples = quick_examples()
     assert len(examples) >= 4, examples
+    before = committed_figures()
     for doc, command in examples:
-        args = shlex.split(command) + [f"RESULTS={tmp_path / 'results'}", f"FIGURES={tmp_path / 'figures'}"]
+        args = shlex.split(command) + [f"RESULTS={tmp_path / 'results'}"]
         res = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=300)
         assert res.returncode == 0, f"{doc}: {command}\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}"
     assert (tmp_path / "results" / "smoke" / "mave" / "Hopper-v5" / "seed_0" / "DONE").exists()
-    assert (tmp_path / "figures" / "figure2.png").exists()
+    assert (tmp_path / "results" / "smoke" / "figures" / "figure2.png").exists()
+    assert committed_figures() == before and before
 
 
 def tracked_text_files() -> list[Path]:

@@ -185,8 +185,7 @@ def test_sigkilled_sweep_reruns_to_each_row_once(tmp_path):
     results = tmp_path / "r"
     sets = ["--set", "eval_interval=50", "--set", "eval_episodes=1", "--set", "qbias_episodes=1"]
     cmd = [sys.executable, "-m", "sweeps.cli", "figure2", "--profile", "smoke", "--seeds", "0-1",
-           "--tasks", "Pendulum-v1", "--algos", "sac,mave", "--jobs", "2", "--results", str(results),
-           "--figures", str(tmp_path / "f"), *sets]
+           "--tasks", "Pendulum-v1", "--algos", "sac,mave", "--jobs", "2", "--results", str(results), *sets]
     sweep = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
     while time.time() < deadline and not list(results.rglob("DONE")):
@@ -198,6 +197,7 @@ def test_sigkilled_sweep_reruns_to_each_row_once(tmp_path):
     assert before < 4
     res = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr[-2000:]
+    assert (results / "smoke" / "figures" / "figure2.png").exists()  # no FIGURES: beside the runs
     folders = [f.parent for f in results.rglob("DONE")]
     assert len(folders) == 4
     for folder in folders:

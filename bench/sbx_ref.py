@@ -70,7 +70,7 @@ def measure_sbx(env_id: str, warmup: int, steps: int, settings: dict) -> dict:
             return True
 
     s = settings
-    noise = NormalActionNoise(np.zeros(act_dim), np.full(act_dim, s["explore_noise"]))
+    noise = NormalActionNoise(np.zeros(act_dim), np.full(act_dim, s["explore_noise"])) if s["explore_noise"] > 0 else None
     model = SAC("MlpPolicy", env, learning_rate=s["lr"], buffer_size=last, learning_starts=warmup,
                 batch_size=s["batch_size"], tau=s["tau"], gamma=s["gamma"], train_freq=1, gradient_steps=1,
                 ent_coef=s["alpha"], action_noise=noise, policy_kwargs={"net_arch": [s["hidden"]] * 2},

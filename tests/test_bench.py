@@ -42,13 +42,13 @@ def test_replay_reproduces_the_recorded_trajectory():
 
 
 def test_report_keeps_the_hand_written_text(tmp_path):
-    pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 75.0, "runs": [74.0, 76.0]},
-              {"algo": "sb3-sac", "env": "Hopper-v5", "sps": 50.0, "runs": [50.0, 50.0]}),
+    pairs = [({"algo": "sac-ref", "env": "Hopper-v5", "sps": 75.0, "runs": [74.0, 76.0]},
+              {"algo": "sb3-sac-ref", "env": "Hopper-v5", "sps": 50.0, "runs": [50.0, 50.0]}),
              ({"algo": "mave", "env": "Hopper-v5", "sps": 30.0}, {"algo": "sac", "env": "Hopper-v5", "sps": 60.0})]
     evals = [{"env": "Hopper-v5", "steps": 10000, "bare_steps_per_s": 5000.0, "rollout_s": 2.2, "bare_s": 2.0,
               "evaluate_s": 3.0, "ratio": 1.1}]
     section = render(pairs, evals, Namespace(warmup=5000, steps=1000, repeats=2))
-    assert "| Hopper-v5 | sac | 75.0 (74.0, 76.0) | sb3-sac | 50.0 (50.0, 50.0) | 1.50 | >= 1.5 | met |" in section
+    assert "| Hopper-v5 | sac-ref | 75.0 (74.0, 76.0) | sb3-sac-ref | 50.0 (50.0, 50.0) | 1.50 | >= 1.5 | met |" in section
     assert "| Hopper-v5 | mave | 30.0 | sac | 60.0 | 0.50 | time <= 1.9x | **not met** |" in section
     # evaluation's share of training for mave: 3 s against 500 steps at 30 steps/s
     assert "| 15% |" in section
@@ -96,12 +96,20 @@ def test_sbx_pair_is_skipped_cleanly_without_its_environment(monkeypatch, tmp_pa
     assert "Skipped, no SBX environment" in text and "Hopper-v5: sac against sbx-sac" in text
 
 
-def test_sbx_rows_ask_per_task():
-    pairs = [({"algo": "sac", "env": env, "sps": 130.0}, {"algo": "sbx-sac", "env": env, "sps": 125.0})
-             for env in ("Hopper-v5", "Humanoid-v5")]
+def test_sbx_rows_ask_per_task_of_the_like_with_like_pair_only():
+    pairs = [({"algo": ours, "env": env, "sps": 130.0}, {"algo": ref, "env": env, "sps": 125.0})
+             for env in ("Hopper-v5", "Humanoid-v5") for ours, ref in (("sac-ref", "sbx-sac-ref"), ("sac", "sbx-sac"))]
     text = render(pairs, [], Namespace(warmup=5000, steps=1000, repeats=2))
-    assert "| Hopper-v5 | sac | 130.0 | sbx-sac | 125.0 | 1.04 | >= 1.1 | **not met** |" in text
-    assert "| Humanoid-v5 | sac | 130.0 | sbx-sac | 125.0 | 1.04 | >= 1.0 | met |" in text
+    assert "| Hopper-v5 | sac-ref | 130.0 | sbx-sac-ref | 125.0 | 1.04 | >= 1.1 | **not met** |" in text
+    assert "| Humanoid-v5 | sac-ref | 130.0 | sbx-sac-ref | 125.0 | 1.04 | >= 1.0 | met |" in text
+    # the paper's sac has the two-net actor: no goal against SBX's one-trunk actor
+    assert "| Hopper-v5 | sac | 130.0 | sbx-sac | 125.0 | 1.04 |  |  |" in text
+
+
+def test_sbx_runs_the_settings_of_its_rows_ours():
+    from bench.__main__ import sbx_settings
+    assert sbx_settings("sac")["alpha"] == 0.1 and sbx_settings("sac")["explore_noise"] == 0.2
+    assert sbx_settings("sac-ref")["alpha"] == "auto_1.0" and sbx_settings("sac-ref")["explore_noise"] == 0.0
 
 
 def test_sbx_script_imports_nothing_of_the_project():

@@ -6,7 +6,7 @@ fifths of its learning goes through the model-based target alone.
 
 The MAVE and MBPO tests hold the policy's std at 1 (`std_bound=clamp`), because with the
 default std that trains neither learns Pendulum-v1 within these budgets (measured, seed 0,
-docs/REPRODUCTION.md "Findings"): MAVE at k = 1 ended at -1,090 (clip_logprob) and -1,050
+docs/REPRODUCTION.md "Fidelity measurements"): MAVE at k = 1 ended at -1,090 (clip_logprob) and -1,050
 (sigmoid) with its std down to 0.06-0.08, against -145 with the std held at 1; MBPO's best
 evaluation after step 2,000 was -990 (clip_logprob) and -1,011 (squashed), against -487 held.
 At k = 1, Eq. (12) fits the critic only at a_bar ~ pi(.|s), so a narrow policy leaves Q

@@ -380,7 +380,7 @@ def primary_family(runs: pd.DataFrame, plan: dict | None) -> pd.DataFrame:
             n = stats.runs_to_detect(x, y, level / len(rows))
             r["what would decide it"] = (f"about {n} runs an arm if the difference and spread are as measured, "
                                          "or the paper's 1M-3M steps" if n else
-                                         "no number of runs at the measured difference; the paper's 1M-3M steps")
+                                         "over 1,000 runs an arm at the measured difference; the paper's 1M-3M steps")
     return pd.DataFrame(rows)
 
 

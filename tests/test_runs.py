@@ -350,3 +350,26 @@ def test_a_gpu_runs_checkpoint_reads_on_a_machine_without_one(tmp_path, monkeypa
     cfg, agent, buffer, step = diagnostics.load_run(folder)
     assert cfg.device == "cpu" and seen == ["cpu"] and buffer.device.type == "cpu" and buffer.size == step
     assert next(agent.actor.parameters()).device.type == "cpu" and agent.device.type == "cpu"
+
+
+def test_every_place_that_builds_a_runs_task_gives_it_the_configs_env_kwargs(monkeypatch):
+    """env_of/dims_of are the one way a run's task is built: mbpo-ref's Ant is the authors'
+    27-dim one there, and the bench's evaluation builds its agent and its episodes with it."""
+    from bench import evaluation
+    from mave import evaluate as ev
+    from mave.envs import dims_of, env_of
+    cfg = build_config("mbpo-ref", "Ant-v5", 0, "smoke")
+    env = env_of(cfg)
+    assert env.observation_space.shape == (27,) and dims_of(cfg) == (27, 8)
+    env.close()
+
+    class Built(Exception):
+        pass
+
+    def runner(self, env_id, n, **kwargs):
+        raise Built(kwargs)
+    monkeypatch.setattr(ev.EpisodeRunner, "__init__", runner)
+    monkeypatch.setattr("sweeps.spec.build_config", lambda algo, env, seed, profile: build_config(algo, env, seed, "smoke"))
+    with pytest.raises(Built) as built:
+        evaluation.measure_eval("Ant-v5", "mbpo-ref", repeats=1)
+    assert built.value.args[0]["include_cfrc_ext_in_observation"] is False

@@ -112,11 +112,13 @@ fidelity: install
 
 # the evidence (sweeps/grids/evidence.yaml; make plan GRID=evidence PROFILE=evidence prices it): train what is missing into
 # RESULTS, copy every finished run into docs/evidence (never a checkpoint), redraw its figures and claims
+# PROFILE=evidence-300k trains the grid's 300k-step pair into the same record
 EVIDENCE ?= docs/evidence
+EVIDENCE_PROFILE = $(if $(filter command line environment,$(origin PROFILE)),$(PROFILE),evidence)
 evidence: install
-	-@$(VENV)/bin/mave sweep evidence --profile evidence $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)"
-	@$(PY) -c "from analysis.load import copy_record; print(copy_record('$(RESULTS)', '$(EVIDENCE)', 'evidence', done_only=True), 'finished runs in $(EVIDENCE)')"
-	@$(PY) -m analysis --results "$(EVIDENCE)" --figures "$(RECORD_FIGURES)/evidence" --profile evidence
+	-@$(VENV)/bin/mave sweep evidence --profile "$(EVIDENCE_PROFILE)" $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)"
+	@$(PY) -c "from analysis.load import copy_record; print(copy_record('$(RESULTS)', '$(EVIDENCE)', '$(EVIDENCE_PROFILE)', done_only=True), 'finished runs in $(EVIDENCE)')"
+	@$(PY) -m analysis --results "$(EVIDENCE)" --figures "$(RECORD_FIGURES)/$(EVIDENCE_PROFILE)" --profile "$(EVIDENCE_PROFILE)"
 	@$(PY) -m analysis.claims --results "$(EVIDENCE)" --doc docs/CLAIMS.md --bench docs/BENCHMARKS.json
 
 # docs/CLAIMS.md's generated table, from the committed evidence record and the bench record; trains nothing

@@ -334,10 +334,13 @@ def seed_set(text) -> set[int]:
     return out
 
 
-def planned_row(claim: Claim, runs: pd.DataFrame, planned: dict) -> dict:
+def planned_row(claim: Claim, runs: pd.DataFrame, planned: dict, other: dict | None = None) -> dict:
     """A secondary comparison fixed before its runs, on the seeds it names (a lead is tested on runs
-    that did not suggest it)."""
+    that did not suggest it), and on another profile's runs where it names one (`other`: profile ->
+    per_run of its complete runs)."""
     (a, b), env = planned["arms"], planned["task"]
+    if planned.get("profile", PROFILE) != PROFILE:
+        runs = (other or {}).get(planned["profile"], runs.iloc[0:0])
     picked = runs
     if planned.get("seeds"):
         keep = dict(zip((a, b), (seed_set(v) for v in planned["seeds"])))
@@ -346,6 +349,8 @@ def planned_row(claim: Claim, runs: pd.DataFrame, planned: dict) -> dict:
     if planned.get("seeds"):
         out["arms (complete runs)"] += f", seeds {planned['seeds'][0]} / {planned['seeds'][1]}"
     out["claim"] += " (fixed before its runs)"
+    if planned.get("profile", PROFILE) != PROFILE:
+        out["claim"] += f", profile {planned['profile']}"
     return out
 
 
@@ -460,7 +465,8 @@ def commits_words(results: Path, runs: pd.DataFrame, root: Path = GRID.parents[2
 
 
 def claims_table(runs: pd.DataFrame, bench: dict | None,
-                 ran: set[tuple[str, str]] | None = None, plan: dict | None = None) -> pd.DataFrame:
+                 ran: set[tuple[str, str]] | None = None, plan: dict | None = None,
+                 other: dict | None = None) -> pd.DataFrame:
     """Every claim on every task with runs; `runs` is per_run of the complete runs. With `ran`, the
     (algo, env) pairs with a run in the record, complete or not, a row appears only on a task where
     each of its arms ran: a task the grid runs with a few arms gets their rows alone. With `plan`
@@ -495,7 +501,8 @@ def claims_table(runs: pd.DataFrame, bench: dict | None,
         for planned in (plan or {}).get("secondary", []):
             if planned["task"] == env:
                 a, b = planned["arms"]
-                found.append(((a, b), planned_row(CLAIMS[str(planned["claim"])], runs, planned)))
+                arms = (a, b) if planned.get("profile", PROFILE) == PROFILE else ()
+                found.append((arms, planned_row(CLAIMS[str(planned["claim"])], runs, planned, other)))
         rows += [r for arms, r in found if ran is None or all((a, env) in ran for a in arms)]
     for env, target in PAPER_NUMBERS.items():
         rows.append(level(CLAIMS["3"], runs, env, "mave-lin", target))
@@ -570,7 +577,13 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
     done = complete_runs(df)
     runs = per_run(done)  # once: the claims, the arm summary and the bound table share it
     ran = set(zip(df["algo"], df["env"])) if not df.empty else set()
-    table = claims_table(runs, bench, ran, plan)
+    other = {}  # the runs of another profile that a planned comparison names (evidence-300k)
+    for planned in plan.get("secondary", []):
+        name = planned.get("profile", PROFILE)
+        if name != PROFILE and name not in other and (Path(results) / name).is_dir():
+            longer = complete_runs(load_runs(results, name, strict=True))
+            other[name] = per_run(longer) if not longer.empty else runs.iloc[0:0]
+    table = claims_table(runs, bench, ran, plan, other)
     family = primary_family(runs, plan) if not runs.empty else pd.DataFrame()
     states = (df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
               if not df.empty else {})

@@ -29,7 +29,8 @@ MECHANISM = ["mave-lin", "mave", "sac"]
 # the evidence profile's arms (sweeps/grids/evidence.yaml): Figure 2's layout, the probes of
 # MAVE's plateau, and the mechanism with both policies
 EVIDENCE_FIGURE2 = ["mave-lin", "mave", "mave-offline-mid", "sac", "sac-offline-mid", "td3", "brac", "mbpo", "sac-ref"]
-EVIDENCE_PROBES = ["sac", "mave-lin", "sac-squashed", "mave-lin-squashed", "mave-lin-slow", "mave-lin-abar-noise"]
+EVIDENCE_PROBES = ["sac", "mave-lin", "sac-squashed", "mave-lin-squashed", "mave-lin-slow", "mave-lin-abar-noise",
+                   "sac-noise-var", "mave-lin-noise-var"]
 EVIDENCE_MECHANISM = ["mave-lin", "mave-lin-squashed", "mave", "sac", "sac-squashed"]
 READINGS = "solid: k = t/T1 (mave-lin); dashed: k = 1 - eta^t, the literal Table 1 reading (mave)"
 # Okabe & Ito (2008); algorithms that never share a figure may share a colour
@@ -43,7 +44,8 @@ COLORS = {"mave": OKABE_ITO["vermillion"], "mave-offline": OKABE_ITO["orange"], 
 COLORS.update({f"mave-lin{name[4:]}": COLORS[name] for name in list(COLORS) if name.startswith("mave")})
 COLORS.update({"sac-squashed": COLORS["sac"], "mave-lin-squashed": COLORS["mave"], "mave-lin-slow": OKABE_ITO["orange"],
                "mave-lin-abar-noise": OKABE_ITO["green"], "mave-offline-mid": OKABE_ITO["orange"],
-               "sac-offline-mid": OKABE_ITO["grey"]})
+               "sac-offline-mid": OKABE_ITO["grey"], "sac-noise-var": OKABE_ITO["sky"],
+               "mave-lin-noise-var": OKABE_ITO["yellow"]})
 LABELS = {"mave": "MAVE", "mave-offline": "MAVE-P (off-line after T1)", "sac": "SAC", "td3": "TD3",
           "brac": "BRAC", "mbpo": "MBPO", "mave-r": "MAVE-R", "mave-p": "MAVE-P", "mave-q": "MAVE-Q",
           "sb3-sac": "SB3 SAC", "sb3-td3": "SB3 TD3", "sac-ref": "SAC (authors' settings)",
@@ -53,7 +55,8 @@ for _name in [n for n in LABELS if n.startswith("mave")]:
     LABELS[_name] += ", k=1-eta^t"
 LABELS.update({"sac-squashed": "SAC, squashed policy", "mave-lin-squashed": "MAVE, k=t/T1, squashed policy",
                "mave-lin-slow": "MAVE, k=t/T1, T1 = T", "mave-lin-abar-noise": "MAVE, k=t/T1, noise 0.2 on a_bar",
-               "mave-offline-mid": "MAVE-P, k=1-eta^t, off-line after T/2", "sac-offline-mid": "SAC, off-line after T/2"})
+               "mave-offline-mid": "MAVE-P, k=1-eta^t, off-line after T/2", "sac-offline-mid": "SAC, off-line after T/2",
+               "sac-noise-var": "SAC, exploration noise std 0.447", "mave-lin-noise-var": "MAVE, k=t/T1, noise std 0.447"})
 BAND_ALPHA = 0.12
 
 
@@ -271,9 +274,10 @@ def evidence_figures(df: pd.DataFrame, out: Path, profile: str = "evidence", smo
     """The evidence profile's figures: Figure 2's layout over its arms, the probes of MAVE's
     plateau, Figure 4 and the mechanism with both policies."""
     words = "T1 = T/6 on Hopper (k = t/T1 reaches 1 there); the off-line arms stop interacting at T/2"
-    return (return_figure(df, EVIDENCE_FIGURE2, f"Figure 2's layout at 100k steps ({profile} profile)\n{words}",
+    budget = f"{int(df['step'].max()) // 1000}k steps" if not df.empty else "its budget"
+    return (return_figure(df, EVIDENCE_FIGURE2, f"Figure 2's layout at {budget} ({profile} profile)\n{words}",
                           out, "figure2", profile, smooth)
-            + return_figure(df, EVIDENCE_PROBES, f"MAVE's plateau at k = 1: the policy, a slow k, noise on a_bar "
+            + return_figure(df, EVIDENCE_PROBES, f"MAVE's plateau at k = 1: the policy, a slow k, noise on a_bar, the noise's reading "
                             f"({profile} profile)\ndotted: standard SAC's squashed policy", out, "probes", profile, smooth)
             + figure4(df, out, profile, smooth)
             + mechanism(df, out, profile, smooth, EVIDENCE_MECHANISM))

@@ -86,7 +86,7 @@ def render_all(results: Path, out: Path, profile: str | None = None,
     results, out = Path(results), Path(out)
     profile = choose_profile(results, profile)
     df = load_runs(results, profile, strict=True)
-    if profile == "evidence":  # its own arms (sweeps/grids/evidence.yaml)
+    if profile.startswith("evidence"):  # its own arms (sweeps/grids/evidence.yaml), at 100k or 300k
         written = figures.evidence_figures(df, out, profile, smooth)
     else:
         written = figures.figure2(df, out, profile or "", smooth)

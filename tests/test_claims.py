@@ -270,3 +270,23 @@ def test_the_claims_page_is_what_make_claims_writes_and_its_prose_quotes_only_th
     stray = measured_numbers(hand) - known
     assert not stray, f"numbers in the hand-written text that no table holds: {sorted(stray)}"
     assert measured_numbers("ends at 281 of 1,000; k 0.35 at 2026-12-17, 100k steps, claim 7") == {"281", "1000", "0.35"}
+
+
+def test_a_planned_comparison_at_another_budget_reads_its_own_profile(tmp_path):
+    """The 300k pair (profile evidence-300k) is judged on its own runs, never on the 100k ones."""
+    long_steps = list(range(30000, 330000, 30000))
+    for seed in range(3):
+        write_run(tmp_path, "mave-lin", "HalfCheetah-v5", seed, STEPS, [100.0 + seed] * 10, profile="evidence")
+        write_run(tmp_path, "sac", "HalfCheetah-v5", seed, STEPS, [3000.0 + seed] * 10, profile="evidence")
+        write_run(tmp_path, "mave-lin", "HalfCheetah-v5", seed, long_steps, [6000.0 + 10 * seed] * 10,
+                  profile="evidence-300k")
+        write_run(tmp_path, "sac", "HalfCheetah-v5", seed, long_steps, [5000.0 + 20 * seed] * 10, profile="evidence-300k")
+    plan = {"primary": {"level": 0.05, "comparisons": []},
+            "secondary": [{"claim": "1", "task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"], "profile": "evidence-300k"}]}
+    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=plan)
+    row = table[table["claim"].str.endswith("profile evidence-300k")].iloc[0]
+    assert row["final return"].startswith("6010 vs 5020") and row["verdict"] == "reproduced"
+    assert row["budget"] == "300k steps"
+    short = table[(table["task"] == "HalfCheetah-v5") & table["claim"].str.startswith("1. ")
+                  & ~table["claim"].str.contains("evidence-300k") & table["arms (complete runs)"].str.startswith("mave-lin - sac")]
+    assert short["verdict"].tolist() == ["contradicted"]  # the 100k runs, on their own

@@ -70,3 +70,6 @@ secondary:
   - {claim: "1", task: Hopper-v5, arms: [mave-lin-slow, sac], seeds: [3-9, 5-9]}
   - {claim: "1", task: HalfCheetah-v5, arms: [mave-lin-noise-var, sac-noise-var]}
   - {claim: "1", task: Hopper-v5, arms: [mave-lin-noise-var, sac-noise-var]}
+  # three times the budget, T1 = 100k (profile evidence-300k): is the 100k verdict an artefact of k
+  # reaching 1 before SAC has learned?
+  - {claim: "1", task: HalfCheetah-v5, arms: [mave-lin, sac], profile: evidence-300k}

@@ -501,8 +501,10 @@ def claims_table(runs: pd.DataFrame, bench: dict | None,
         for planned in (plan or {}).get("secondary", []):
             if planned["task"] == env:
                 a, b = planned["arms"]
-                arms = (a, b) if planned.get("profile", PROFILE) == PROFILE else ()
-                found.append((arms, planned_row(CLAIMS[str(planned["claim"])], runs, planned, other)))
+                elsewhere = planned.get("profile", PROFILE) != PROFILE
+                if elsewhere and planned["profile"] not in (other or {}):
+                    continue  # no run of that profile in the record yet
+                found.append(((() if elsewhere else (a, b)), planned_row(CLAIMS[str(planned["claim"])], runs, planned, other)))
         rows += [r for arms, r in found if ran is None or all((a, env) in ran for a in arms)]
     for env, target in PAPER_NUMBERS.items():
         rows.append(level(CLAIMS["3"], runs, env, "mave-lin", target))

@@ -422,7 +422,7 @@ PLATEAU_WORDS = ("plateau: the longest span of steps over which the run's best e
 
 def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path) -> pd.DataFrame:
     """Per complete run: final and best return, the step of the best, its plateau, the k it ended at,
-    and the commit it was trained at (config.json)."""
+    the actor's layout and the commit it was trained at (config.json)."""
     rows = []
     for (algo, env, seed), run in df.groupby(["algo", "env", "seed"], sort=True):
         run = run.sort_values("step")
@@ -433,6 +433,8 @@ def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path) -> pd.DataFra
                      "best return": f"{best['return_mean']:,.0f}", "at step": f"{int(best['step']) // 1000}k",
                      "plateau (steps)": f"{plateau_steps(run) // 1000}k",
                      "k at the end": "" if np.isnan(one["k_end"]) else f"{one['k_end']:.2g}",
+                     # runs from before the key existed built Appendix F's two nets
+                     "actor": (meta.get("config") or {}).get("actor_trunk", "separate"),
                      "commit": str(meta.get("git_commit") or "")[:7]})
     return pd.DataFrame(rows)
 

@@ -59,7 +59,8 @@ def test_reference_presets_change_only_their_authors_settings():
     assert diff("td3-ref", "td3") == {"algo": "td3-ref", "tau_actor": 0.005, "explore_noise": 0.1,
                                       "warmup_scale": 5.0, "warmup_steps": 300}
     assert diff("sac-ref", "sac") == {"algo": "sac-ref", "policy": "squashed", "alpha_tuning": "auto",
-                                      "explore_noise": 0.0}
+                                      "explore_noise": 0.0, "actor_trunk": "shared",  # SB3's actor
+                                      "warmup_scale": 2.0, "warmup_steps": 200}  # rl-zoo's 10k at 5k
     # each SB3 reference carries the settings of the -ref preset it checks
     assert set(diff("sb3-sac", "sac-ref")) == {"algo", "agent"}
     assert set(diff("sb3-td3", "td3-ref")) == {"algo", "agent", "warmup_scale", "warmup_steps"}

@@ -565,8 +565,8 @@ def answer_section(family: pd.DataFrame, table: pd.DataFrame, level: float) -> s
     if decided is None or decided.empty:
         lines.append("- nothing")
     for _, r in (decided.iterrows() if decided is not None else []):
-        lines.append(f"- {r['claim']}, {r['task']}: {r['arms (complete runs)']}, {r['final return']} "
-                     f"({r['test (fixes the verdict)']}): {r['verdict']}")
+        test = f" ({r['test (fixes the verdict)']})" if r["test (fixes the verdict)"] else ""
+        lines.append(f"- {r['claim']}, {r['task']}: {r['arms (complete runs)']}, {r['final return']}{test}: {r['verdict']}")
     lines += ["", "**What would decide the rest**: the primary rows' last column; a claim about late training that "
               "stays open here needs the paper's budget (1M-3M steps), which no run of this record has.", "",
               ANSWER_END]

@@ -250,7 +250,7 @@ def assemble(tables: list[RunTable], runs: list[tuple]) -> pd.DataFrame:
     return df
 
 
-RECORD_FILES = ("eval.csv", "config.json", "run.log", "DONE", "model_terminals.csv", "std_forces.csv")
+RECORD_FILES = ("eval.csv", "config.json", "run.log", "DONE", "model_terminals.csv", "std_forces.csv", "model_fits.csv")
 
 
 def copy_record(results: Path, dest: Path, profile: str, done_only: bool = False) -> int:

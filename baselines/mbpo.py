@@ -120,6 +120,7 @@ class MBPO(SAC):
         self.model_opt = adam(self.ensemble.parameters(), cfg.lr_dynamics)
         self.schedule = task_schedule(cfg.env, cfg.mbpo_schedule)
         self.model_buffer = ReplayBuffer(obs_dim, act_dim, self.model_buffer_capacity(0), cfg.device)
+        self.fit_rows: list[dict] = []  # one per model fit, for model_fits.csv (`take_logs`)
 
     def epoch(self, t: int) -> int:
         """The schedule's epoch at env step t, counted from the end of the warm-up: the authors'
@@ -175,8 +176,9 @@ class MBPO(SAC):
         best = (torch.full((members,), 1e10, device=self.device) if snapshot is not None
                 else self.holdout_mse(x[hold], y[hold]))
         cap = cfg.mbpo_max_updates or math.inf
-        stale, updates = 0, 0
+        stale, updates, epochs = 0, 0, 0
         while stale < cfg.mbpo_patience and updates < cap:
+            epochs += 1
             # each member sees its own shuffle of its rows
             shuffle = torch.stack([torch.randperm(len(train), generator=generator, device=self.device)
                                    for _ in range(members)])
@@ -199,7 +201,11 @@ class MBPO(SAC):
             with torch.no_grad():
                 for saved, p in zip(snapshot, layers):
                     p.copy_(saved)
-        self.ensemble.elites.copy_(torch.argsort(self.holdout_mse(x[hold], y[hold]))[: cfg.mbpo_elites])
+        final = self.holdout_mse(x[hold], y[hold])
+        self.ensemble.elites.copy_(torch.argsort(final)[: cfg.mbpo_elites])
+        # what the authors' code logs of a fit (mbpo.py _train_model: the holdout loss, epochs)
+        self.last_fit = {"real_rows": n, "holdout_rows": n_hold, "epochs": epochs, "updates": updates,
+                         "elite_holdout_mse": float(final[self.ensemble.elites].mean()) if n_hold else None}
 
     @torch.no_grad()
     def holdout_mse(self, x: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
@@ -228,20 +234,36 @@ class MBPO(SAC):
         h = rollout_length(self.epoch(t), self.schedule)
         n = cfg.mbpo_rollouts_per_step * cfg.mbpo_train_every
         s = buffer.s[torch.randint(0, buffer.size, (n,), generator=generator, device=self.device)]
+        added = 0
         for _ in range(h):
             a = self.actor.sample(s)[0]
             s_next, r = self.predict(s, a, generator)
             alive = not_terminated(cfg.env, s_next)
             self.model_buffer.add_batch(s, a, r, s_next, ~alive)
+            added += len(s)
             s = s_next[alive]
             if len(s) == 0:
                 break
+        # the rollouts' length, how many imagined steps they added, and how many of their starts
+        # the termination rule let run the whole length
+        self.last_rollout = {"rollout_length": h, "rollouts": n, "model_steps": added, "alive_at_end": len(s)}
 
     def prepare(self, t: int, buffer: ReplayBuffer, generator: torch.Generator) -> None:
         if (t - self.cfg.warmup_steps) % self.cfg.mbpo_train_every == 0:
             self.train_model(buffer, generator)
             self.model_buffer.resize(self.model_buffer_capacity(t))
             self.rollout(buffer, t, generator)
+            self.fit_rows.append({"step": t, "epoch": self.epoch(t), **self.last_fit, **self.last_rollout,
+                                  "model_buffer": self.model_buffer.size,
+                                  "model_buffer_capacity": self.model_buffer.capacity})
+
+    FIT_COLUMNS = ["step", "epoch", "real_rows", "holdout_rows", "epochs", "updates", "elite_holdout_mse",
+                   "rollout_length", "rollouts", "model_steps", "alive_at_end", "model_buffer", "model_buffer_capacity"]
+
+    def take_logs(self) -> list[tuple[str, list[str], list[dict]]]:
+        """The model fits since the last call, for the run's model_fits.csv."""
+        rows, self.fit_rows = self.fit_rows, []
+        return [("model_fits.csv", self.FIT_COLUMNS, rows)] if rows else []
 
     def sample_batch(self, buffer: ReplayBuffer, batch_size: int, generator: torch.Generator) -> Batch:
         """`mbpo_real_ratio` of the batch from the real buffer, rounded down as the authors do

@@ -118,6 +118,10 @@ class ActorCritic:
     def prepare(self, t: int, buffer: ReplayBuffer, generator: torch.Generator) -> None:
         """Called before the updates of step t; model-based baselines train and roll out here."""
 
+    def take_logs(self) -> list[tuple[str, list[str], list[dict]]]:
+        """(file name, columns, rows keyed by step) an agent logs beside eval.csv since the last call."""
+        return []
+
     def sample_batch(self, buffer: ReplayBuffer, batch_size: int, generator: torch.Generator) -> Batch:
         return buffer.sample(batch_size, generator)
 

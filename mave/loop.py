@@ -167,6 +167,8 @@ class Trainer:
                    wall_time_s=round(self.wall_time, 3),
                    sps=round(self.steps_since_eval / self.train_time, 2) if self.train_time > 0 else None)
         self.log.append(row)
+        for name, columns, rows in self.agent.take_logs():
+            runlog.record_by_step(self.run_dir / name, columns, rows)
         self.heartbeat(row["sps"])
         self.loss_sums, self.loss_counts = {}, {}
         self.train_time, self.steps_since_eval = 0.0, 0

@@ -53,6 +53,17 @@ def write_table(path: Path, columns: list[str], rows: list[dict]) -> None:
     atomic_write(path, "\n".join(lines) + "\n")
 
 
+def record_by_step(path: Path, columns: list[str], rows: list[dict]) -> None:
+    """`rows` into the CSV at `path`, replacing any rows of the same step: a run resumed from a
+    checkpoint redoes the steps after it, and so writes their rows again."""
+    steps = {str(row["step"]) for row in rows}
+    kept = []
+    if path.exists():
+        with open(path, newline="") as f:
+            kept = [r for r in csv.DictReader(f) if r["step"] not in steps]
+    write_table(path, columns, kept + rows)  # kept rows are strings already: format_cell keeps them
+
+
 def cpu_words() -> str:
     """"AMD EPYC (AVX2)": the CPU and the instruction set torch's kernels use, which moves a run's
     float32 digits (a run repeats exactly on one kind of CPU only)."""

@@ -5,7 +5,6 @@ checkpoint (`record_std_forces`).
 """
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import torch
@@ -75,10 +74,5 @@ def at_buffer_states(agent, buffer, seed: int, step: int) -> list[dict]:
 
 
 def record(path: Path, rows: list[dict]) -> None:
-    """`rows` into the CSV at `path`, replacing any rows of the same step (a resumed run redoes one)."""
-    steps = {str(row["step"]) for row in rows}
-    kept = []
-    if path.exists():
-        with open(path, newline="") as f:
-            kept = [r for r in csv.DictReader(f) if r["step"] not in steps]
-    runlog.write_table(path, STD_COLUMNS, kept + rows)  # kept rows are strings already: format_cell keeps them
+    """`rows` into std_forces.csv, replacing any rows of the same step (a resumed run redoes one)."""
+    runlog.record_by_step(path, STD_COLUMNS, rows)

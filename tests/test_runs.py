@@ -123,6 +123,11 @@ def test_killed_run_resumes_with_the_same_rows(tmp_path, monkeypatch, algo, comp
     assert len(resumed) == len(expected) == 6
     strip = lambda rows: [{k: v for k, v in r.items() if k not in VOLATILE} for r in rows]  # noqa: E731
     assert strip(resumed) == strip(expected)
+    if algo == "mbpo":  # its model fits: one row each, the redone ones replaced, not repeated
+        _, fits = read_rows(whole / "model_fits.csv")
+        assert read_rows(cut / "model_fits.csv")[1] == fits
+        assert [int(r["step"]) for r in fits] == list(range(100, 600, 50))  # warm-up 100, a fit every 50
+        assert all(int(r["model_steps"]) >= int(r["rollouts"]) and float(r["elite_holdout_mse"]) > 0 for r in fits)
 
 
 def test_diverging_run_stops_with_its_reason_and_no_garbage_row(tmp_path):

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from analysis import figures, stats
 from analysis.load import COLUMNS, SkippedFile, load_runs
@@ -617,3 +618,21 @@ def test_runs_to_detect_is_the_first_n_whose_interval_excludes_zero():
     half = lambda k: student_t.ppf(1 - 0.0125 / 2, 2 * k - 2) * np.sqrt(spread / k)  # noqa: E731
     assert half(n) < 300 <= half(n - 1)
     assert stats.runs_to_detect(x, x, 0.05) is None
+
+
+def test_validation_figure_draws_a_published_curve_beside_a_run_that_is_still_going(tmp_path):
+    """make validate-100k's figure: the pairs' panels, and mbpo-ref's own panel with the published
+    means and band, drawn from a run that has not finished (it is reported as far as it got)."""
+    from analysis import validation
+    from analysis.load import load_runs
+    steps = list(range(5000, 60000, 5000))
+    write_run(tmp_path, "mbpo-ref", "Hopper-v5", 0, steps, [s / 30 for s in steps], profile="validate-100k", done=False)
+    for arm in ("sac-ref", "sb3-sac"):
+        write_run(tmp_path, arm, "Hopper-v5", 0, steps, [s / 50 for s in steps], profile="validate-100k")
+    grid = validation.GRID.parent / "validate-100k.yaml"
+    pairs, thresholds = validation.read_grid(grid)
+    published = yaml.safe_load(grid.read_text())["published"]
+    drawn = validation.pair_figures(load_runs(tmp_path, "validate-100k"), tmp_path / "figs", pairs, thresholds,
+                                    "validate-100k", published)
+    assert [p.name for p in drawn] == ["validate-100k-Hopper-v5.png", "validate-100k-Hopper-v5.pdf"]
+    assert drawn[0].stat().st_size > 10_000

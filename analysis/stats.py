@@ -97,14 +97,19 @@ def holm(p: list[float]) -> list[float]:
     return adjusted
 
 
+def welch_df_equal_arms(vx: float, vy: float, n: int) -> float:
+    """Welch-Satterthwaite's df for two arms of n runs with sample variances vx and vy."""
+    return (n - 1) * (vx + vy) ** 2 / (vx**2 + vy**2) if vx + vy > 0 else float(2 * n - 2)
+
+
 def runs_to_detect(x: np.ndarray, y: np.ndarray, alpha: float, most: int = 1000) -> int | None:
     """Runs an arm at which Welch's (1 - alpha) interval would exclude 0, if the difference and the
-    spread were what x and y measured (df of equal arms, 2n - 2); None for no difference."""
-    diff, spread = abs(np.mean(x) - np.mean(y)), np.var(x, ddof=1) + np.var(y, ddof=1)
-    if diff == 0 or np.isnan(spread):
+    variances were what x and y measured; None for no difference, or beyond `most`."""
+    diff, vx, vy = abs(np.mean(x) - np.mean(y)), np.var(x, ddof=1), np.var(y, ddof=1)
+    if diff == 0 or np.isnan(vx + vy):
         return None
     for n in range(2, most + 1):
-        if student_t.ppf(1 - alpha / 2, 2 * n - 2) * np.sqrt(spread / n) < diff:
+        if student_t.ppf(1 - alpha / 2, welch_df_equal_arms(vx, vy, n)) * np.sqrt((vx + vy) / n) < diff:
             return n
     return None
 

@@ -44,14 +44,13 @@ def read_grid(path: Path = GRID) -> tuple[list[tuple[str, str]], dict[str, float
 
 def runs_needed(x: np.ndarray, y: np.ndarray, bound: float, level: float = 0.90, most: int = 1000) -> int | None:
     """Runs an arm for the `level` Welch interval of the difference to fit inside +-bound, at the
-    measured difference and spread (the df of equal arms, 2n - 2, Welch's largest); None where the
-    measured difference is itself outside it."""
+    measured difference and variances; None where the measured difference is itself outside it."""
     diff = abs(x.mean() - y.mean())
     if diff >= bound:
         return None
-    spread = x.var(ddof=1) + y.var(ddof=1)
+    vx, vy = x.var(ddof=1), y.var(ddof=1)
     for n in range(2, most + 1):
-        half = stats.student_t.ppf(0.5 + level / 2, 2 * n - 2) * np.sqrt(spread / n)
+        half = stats.student_t.ppf(0.5 + level / 2, stats.welch_df_equal_arms(vx, vy, n)) * np.sqrt((vx + vy) / n)
         if diff + half < bound:
             return n
     return None

@@ -386,8 +386,9 @@ def test_equivalence_rule_can_say_equivalent_different_and_how_many_runs():
     need = validation.runs_needed(wide, ref, 200.0)
     assert got == f"not shown equal with 5 runs (about {need} an arm needed)" and need > 5
     # at `need` runs an arm the 90% interval's half-width fits inside the margin, one fewer does not
-    spread = wide.var(ddof=1) + ref.var(ddof=1)
-    half = lambda n: student_t.ppf(0.95, 2 * n - 2) * np.sqrt(spread / n)  # noqa: E731
+    vx, vy = wide.var(ddof=1), ref.var(ddof=1)
+    df = lambda n: (n - 1) * (vx + vy) ** 2 / (vx**2 + vy**2)  # noqa: E731  (Welch's, equal arms)
+    half = lambda n: student_t.ppf(0.95, df(n)) * np.sqrt((vx + vy) / n)  # noqa: E731
     assert half(need) < 200 <= half(need - 1)
     far = np.array([1300.0, 1350.0, 1150.0, 1450.0, 950.0])  # measured difference (240) beyond the margin
     assert validation.runs_needed(far, ref, 200.0) is None
@@ -614,9 +615,13 @@ def test_runs_to_detect_is_the_first_n_whose_interval_excludes_zero():
     from scipy.stats import t as student_t
     x, y = np.array([300.0, 500.0, 700.0]), np.array([100.0, 300.0, 200.0])
     n = stats.runs_to_detect(x, y, 0.0125)
-    spread = x.var(ddof=1) + y.var(ddof=1)
-    half = lambda k: student_t.ppf(1 - 0.0125 / 2, 2 * k - 2) * np.sqrt(spread / k)  # noqa: E731
+    vx, vy = x.var(ddof=1), y.var(ddof=1)
+    half = lambda k: student_t.ppf(1 - 0.0125 / 2, stats.welch_df_equal_arms(vx, vy, k)) * np.sqrt((vx + vy) / k)  # noqa: E731
     assert half(n) < 300 <= half(n - 1)
+    # at the runs' own count Welch's interval at that level agrees: it excludes 0 exactly when n <= 3
+    lo, hi = stats.welch_ci(x, y, 1 - 0.0125)
+    assert (lo > 0) == (n <= len(x))
+    assert stats.welch_df_equal_arms(4.0, 4.0, 3) == pytest.approx(4.0)  # equal variances: 2n - 2
     assert stats.runs_to_detect(x, x, 0.05) is None
 
 

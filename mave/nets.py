@@ -199,7 +199,7 @@ class GaussianPolicy(TanhModeActor):
 
     With `clip=True` a sample is clipped to the action bounds [-1, 1] before it is used (as the
     environment clips it); without, a critic is queried far outside the actions it was trained
-    on (docs/REPRODUCTION.md 8, docs/REPRODUCTION.md 8). Once samples are clipped, the Normal's own entropy
+    on (docs/REPRODUCTION.md 8). Once samples are clipped, the Normal's own entropy
     grows without bound, so `std_bound` says how the std stays finite and trainable:
     - `clip_logprob`: the log-prob is that of the clipped action (`clipped_normal_log_prob`),
       whose entropy is bounded; the std net is Appendix F's softplus, with no cap; the actor's

@@ -26,6 +26,8 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from sweeps.seeds import parse_seeds  # the grid file's spelling of seeds (torch-free)
+
 from . import forces, stats
 from .load import complete_runs, load_runs, run_meta, versions_words
 from .pages import markdown, put_marked, write_atomic
@@ -325,13 +327,9 @@ def read_plan(path: Path = GRID) -> dict:
             "secondary": grid.get("secondary") or []}
 
 
-def seed_set(text) -> set[int]:
-    """'3-9', '0,3,5' or 2 as a set of seeds (the grid file's spelling)."""
-    out = set()
-    for part in str(text).split(","):
-        lo, _, hi = part.strip().partition("-")
-        out.update(range(int(lo), int(hi or lo) + 1))
-    return out
+def elsewhere(planned: dict) -> bool:
+    """Whether a planned comparison names another profile's runs than the record's own."""
+    return planned.get("profile", PROFILE) != PROFILE
 
 
 def planned_row(claim: Claim, runs: pd.DataFrame, planned: dict, other: dict | None = None) -> dict:
@@ -339,18 +337,17 @@ def planned_row(claim: Claim, runs: pd.DataFrame, planned: dict, other: dict | N
     that did not suggest it), and on another profile's runs where it names one (`other`: profile ->
     per_run of its complete runs)."""
     (a, b), env = planned["arms"], planned["task"]
-    if planned.get("profile", PROFILE) != PROFILE:
+    if elsewhere(planned):
         runs = (other or {}).get(planned["profile"], runs.iloc[0:0])
-    picked = runs
     if planned.get("seeds"):
-        keep = dict(zip((a, b), (seed_set(v) for v in planned["seeds"])))
-        picked = runs[~runs["algo"].isin(keep) | runs.apply(lambda r: r["seed"] in keep.get(r["algo"], ()), axis=1)]
-    out = compare(claim, picked, env, a, b, +1, b=b)
+        keep = ~runs["algo"].isin((a, b))
+        for arm, seeds in zip((a, b), planned["seeds"]):
+            keep |= (runs["algo"] == arm) & runs["seed"].isin(parse_seeds(str(seeds)))
+        runs = runs[keep]
+    out = compare(claim, runs, env, a, b, +1, b=b)
     if planned.get("seeds"):
         out["arms (complete runs)"] += f", seeds {planned['seeds'][0]} / {planned['seeds'][1]}"
-    out["claim"] += " (fixed before its runs)"
-    if planned.get("profile", PROFILE) != PROFILE:
-        out["claim"] += f", profile {planned['profile']}"
+    out["claim"] += " (fixed before its runs)" + (f", profile {planned['profile']}" if elsewhere(planned) else "")
     return out
 
 
@@ -393,10 +390,11 @@ def mark_family(table: pd.DataFrame, family: pd.DataFrame) -> pd.DataFrame:
     """Each row's family; a primary row takes the family's Holm-corrected verdict."""
     table = table.copy()
     table.insert(0, "family", "secondary (exploratory)")
+    primary = f"primary (Holm, {len(family)} tests)"
     for _, f in family.iterrows():
         hit = (table["claim"].str.startswith("1. ") & (table["task"] == f["task"])
                & table["arms (complete runs)"].str.startswith(f"{f['MAVE']} - {f['SAC']} ("))
-        table.loc[hit, "family"] = "primary (Holm, 4 tests)"
+        table.loc[hit, "family"] = primary
         table.loc[hit, "verdict"] = f["verdict"]
         if not np.isnan(f["Holm p"]):
             table.loc[hit, "test (fixes the verdict)"] += f"; p {f['p']:.3g}, Holm p {f['Holm p']:.3g}"
@@ -439,17 +437,14 @@ def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path) -> pd.DataFra
     return pd.DataFrame(rows)
 
 
-def commits_words(results: Path, runs: pd.DataFrame, root: Path = GRID.parents[2]) -> str:
-    """Which commits the runs were trained at, and whether mave/ or baselines/ changed between the
-    first and the last of them (git log; "not known" without the history)."""
-    found = {}
-    for algo, env, seed in runs[["algo", "env", "seed"]].itertuples(index=False):
-        commit = (run_meta(Path(results) / PROFILE / algo / env / f"seed_{seed}") or {}).get("git_commit")
-        found[commit or "not recorded"] = found.get(commit or "not recorded", 0) + 1
-    known = [c for c in found if c != "not recorded"]
-    words = f"{len(runs)} complete runs trained at {len(known)} commits"
-    if "not recorded" in found:
-        words += f" ({found['not recorded']} without one)"
+def commits_words(commits: list[str], root: Path = GRID.parents[2]) -> str:
+    """Which commits the runs were trained at (one per run, "" where none was recorded: run_table's
+    column), and whether mave/ or baselines/ changed between the first and the last of them (git
+    log; "not known" without the history)."""
+    known = sorted({c for c in commits if c})
+    words = f"{len(commits)} complete runs trained at {len(known)} commits"
+    if "" in commits:
+        words += f" ({commits.count('')} without one)"
     try:
         ordered = subprocess.run(["git", "log", "--format=%H", "--reverse", "--no-walk=sorted", *known], cwd=root,
                                  capture_output=True, text=True, check=True).stdout.split()
@@ -503,10 +498,10 @@ def claims_table(runs: pd.DataFrame, bench: dict | None,
         for planned in (plan or {}).get("secondary", []):
             if planned["task"] == env:
                 a, b = planned["arms"]
-                elsewhere = planned.get("profile", PROFILE) != PROFILE
-                if elsewhere and planned["profile"] not in (other or {}):
+                if elsewhere(planned) and planned["profile"] not in (other or {}):
                     continue  # no run of that profile in the record yet
-                found.append(((() if elsewhere else (a, b)), planned_row(CLAIMS[str(planned["claim"])], runs, planned, other)))
+                found.append(((() if elsewhere(planned) else (a, b)),
+                              planned_row(CLAIMS[str(planned["claim"])], runs, planned, other)))
         rows += [r for arms, r in found if ran is None or all((a, env) in ran for a in arms)]
     for env, target in PAPER_NUMBERS.items():
         rows.append(level(CLAIMS["3"], runs, env, "mave-lin", target))
@@ -584,7 +579,7 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
     other = {}  # the runs of another profile that a planned comparison names (evidence-300k)
     for planned in plan.get("secondary", []):
         name = planned.get("profile", PROFILE)
-        if name != PROFILE and name not in other and (Path(results) / name).is_dir():
+        if elsewhere(planned) and name not in other and (Path(results) / name).is_dir():
             longer = complete_runs(load_runs(results, name, strict=True))
             other[name] = per_run(longer) if not longer.empty else runs.iloc[0:0]
     table = claims_table(runs, bench, ran, plan, other)
@@ -594,6 +589,7 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
     counts = arm_summary(runs) if not runs.empty else pd.DataFrame()
     bounds = forces.bound_table(forces.read_forces(results, PROFILE), runs)
     verdicts = table["verdict"].map(verdict_kind).value_counts().to_dict() if not table.empty else {}
+    per_run_rows = run_table(done, runs, results) if not runs.empty else pd.DataFrame()
     tested = int((table["test (fixes the verdict)"] != "").sum()) if not table.empty else 0
     text = [BEGIN, "", f"Made by `{command}` from {results} (profile `{PROFILE}`) and {bench_path}. "
             f"Runs found: {', '.join(f'{n} {s}' for s, n in sorted(states.items())) or 'none'}; only complete "
@@ -610,7 +606,7 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
             f"record. {tested} rows have a test: the primary rows take the family's Holm-corrected verdict; "
             "the rest are secondary, each at an uncorrected 5%, and exploratory.", "",
             f"Versions the runs recorded (config.json): {versions_words(results)}.", "",
-            f"Commits: {commits_words(results, runs) if not runs.empty else 'no runs'}.", "",
+            f"Commits: {commits_words(list(per_run_rows['commit'])) if not runs.empty else 'no runs'}.", "",
             "Verdicts: " + (", ".join(f"{n} {v}" for v, n in sorted(verdicts.items())) or "none") + ".", "",
             markdown(table) if not table.empty else "(no claim could be computed: no runs)", "",
             "Complete runs per task and arm, with their mean final return, the k their target ended at "
@@ -623,7 +619,6 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
             f"and at how many checkpoints one action's mean is at a bound at {forces.PINNED:.0%} of "
             "states or more:", "",
             markdown(bounds) if not bounds.empty else "(none)", "", END]
-    per_run_rows = run_table(done, runs, results) if not runs.empty else pd.DataFrame()
     runs_text = [RUNS_BEGIN, "", f"Every complete run ({PLATEAU_WORDS}; the curves are in the figures):", "",
                  markdown(per_run_rows) if not per_run_rows.empty else "(none)", "", RUNS_END]
     level = float(((plan or {}).get("primary") or {}).get("level", 0.05))

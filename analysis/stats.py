@@ -55,32 +55,41 @@ def curve_areas(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["algo", "env", "seed", "auc"])
 
 
+def welch_parts(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float] | None:
+    """(mean(x) - mean(y), its standard error, Welch-Satterthwaite's df), or None where there is no
+    spread to scale by: an arm with one run, or every run of both arms alike."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if min(len(x), len(y)) < 2:
+        return None
+    vx, vy = x.var(ddof=1) / len(x), y.var(ddof=1) / len(y)
+    if vx + vy == 0:
+        return None
+    df = (vx + vy) ** 2 / (vx**2 / (len(x) - 1) + vy**2 / (len(y) - 1))
+    return float(x.mean() - y.mean()), float(np.sqrt(vx + vy)), float(df)
+
+
 def welch_ci(x: np.ndarray, y: np.ndarray, level: float = 0.95) -> tuple[float, float]:
     """Welch's t interval of mean(x) - mean(y) (unequal variances, Welch-Satterthwaite df): the
-    interval every verdict on two arms' means rests on. With 3-5 runs an arm a percentile bootstrap
-    interval is too narrow (its nominal 5% of false verdicts is about 20% at 3 against 3 runs:
-    tests/test_analysis.py), as Colas et al. (2019, "A Hitchhiker's Guide to Statistical
-    Comparisons of RL Algorithms") found; Welch's keeps its level there, bimodal returns included."""
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    if min(len(x), len(y)) < 2:  # no spread to measure: no interval
+    interval every verdict on two arms' means rests on; (nan, nan) where `welch_parts` has none.
+    With 3-5 runs an arm a percentile bootstrap interval is too narrow (its nominal 5% of false
+    verdicts is about 20% at 3 against 3 runs: tests/test_analysis.py), as Colas et al. (2019, "A
+    Hitchhiker's Guide to Statistical Comparisons of RL Algorithms") found; Welch's keeps its level
+    there, bimodal returns included."""
+    parts = welch_parts(x, y)
+    if parts is None:
         return float("nan"), float("nan")
-    vx, vy = x.var(ddof=1) / len(x), y.var(ddof=1) / len(y)
-    diff = x.mean() - y.mean()
-    if vx + vy == 0:  # every run of both arms alike: no spread to scale by, so no interval
-        return float("nan"), float("nan")
-    df = (vx + vy) ** 2 / (vx**2 / (len(x) - 1) + vy**2 / (len(y) - 1))
-    half = student_t.ppf(0.5 + level / 2, df) * np.sqrt(vx + vy)
+    diff, se, df = parts
+    half = student_t.ppf(0.5 + level / 2, df) * se
     return float(diff - half), float(diff + half)
 
 
 def welch_p(x: np.ndarray, y: np.ndarray) -> float:
     """Welch's two-sided p-value for mean(x) = mean(y); nan where `welch_ci` gives no interval."""
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    if np.isnan(welch_ci(x, y)[0]):
+    parts = welch_parts(x, y)
+    if parts is None:
         return float("nan")
-    vx, vy = x.var(ddof=1) / len(x), y.var(ddof=1) / len(y)
-    df = (vx + vy) ** 2 / (vx**2 / (len(x) - 1) + vy**2 / (len(y) - 1))
-    return float(2 * student_t.sf(abs(x.mean() - y.mean()) / np.sqrt(vx + vy), df))
+    diff, se, df = parts
+    return float(2 * student_t.sf(abs(diff) / se, df))
 
 
 def holm(p: list[float]) -> list[float]:
@@ -102,16 +111,22 @@ def welch_df_equal_arms(vx: float, vy: float, n: int) -> float:
     return (n - 1) * (vx + vy) ** 2 / (vx**2 + vy**2) if vx + vy > 0 else float(2 * n - 2)
 
 
+def runs_for_half_width(vx: float, vy: float, width: float, level: float, most: int = 1000) -> int | None:
+    """The fewest runs an arm (two arms of n runs with sample variances vx and vy, Welch's df) whose
+    `level` interval of the difference has a half-width under `width`; None beyond `most`."""
+    if width <= 0 or np.isnan(vx + vy):
+        return None
+    for n in range(2, most + 1):
+        if student_t.ppf(0.5 + level / 2, welch_df_equal_arms(vx, vy, n)) * np.sqrt((vx + vy) / n) < width:
+            return n
+    return None
+
+
 def runs_to_detect(x: np.ndarray, y: np.ndarray, alpha: float, most: int = 1000) -> int | None:
     """Runs an arm at which Welch's (1 - alpha) interval would exclude 0, if the difference and the
     variances were what x and y measured; None for no difference, or beyond `most`."""
-    diff, vx, vy = abs(np.mean(x) - np.mean(y)), np.var(x, ddof=1), np.var(y, ddof=1)
-    if diff == 0 or np.isnan(vx + vy):
-        return None
-    for n in range(2, most + 1):
-        if student_t.ppf(1 - alpha / 2, welch_df_equal_arms(vx, vy, n)) * np.sqrt((vx + vy) / n) < diff:
-            return n
-    return None
+    diff = abs(np.mean(x) - np.mean(y))
+    return runs_for_half_width(np.var(x, ddof=1), np.var(y, ddof=1), diff, 1 - alpha, most) if diff else None
 
 
 def t_ci(x: np.ndarray, level: float = 0.95) -> tuple[float, float]:

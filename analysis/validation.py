@@ -46,14 +46,7 @@ def runs_needed(x: np.ndarray, y: np.ndarray, bound: float, level: float = 0.90,
     """Runs an arm for the `level` Welch interval of the difference to fit inside +-bound, at the
     measured difference and variances; None where the measured difference is itself outside it."""
     diff = abs(x.mean() - y.mean())
-    if diff >= bound:
-        return None
-    vx, vy = x.var(ddof=1), y.var(ddof=1)
-    for n in range(2, most + 1):
-        half = stats.student_t.ppf(0.5 + level / 2, stats.welch_df_equal_arms(vx, vy, n)) * np.sqrt((vx + vy) / n)
-        if diff + half < bound:
-            return n
-    return None
+    return stats.runs_for_half_width(x.var(ddof=1), y.var(ddof=1), bound - diff, level, most) if diff < bound else None
 
 
 def verdict(x: np.ndarray, y: np.ndarray, threshold: float, ours: str, theirs: str,

@@ -1,4 +1,4 @@
-"""MBPO-style baseline (Janner et al., 2019) on the shared core (docs/REPRODUCTION.md 15, 6.18).
+"""MBPO-style baseline (Janner et al., 2019) on the shared core (docs/REPRODUCTION.md 15 and 18).
 
 A probabilistic ensemble of Gaussian nets, retrained every `mbpo_train_every` env steps on
 the replay buffer with a holdout set and early stopping; short branched rollouts from buffer
@@ -152,8 +152,9 @@ class MBPO(SAC):
             return None
         return cfg.mbpo_max_updates * update_seconds / cfg.mbpo_train_every
 
-    def train_model(self, buffer: ReplayBuffer, generator: torch.Generator) -> None:
+    def train_model(self, buffer: ReplayBuffer, generator: torch.Generator) -> dict:
         """Fit the ensemble on all real data, early-stopped on a holdout; keep the best elites.
+        Returns what the authors' code logs of a fit (mbpo.py _train_model: the holdout loss, epochs).
 
         With `mbpo_bootstrap` each member draws its own resample of the training rows once per
         fit (MBPO's bnn.py); with `mbpo_best_snapshot` each member ends at the weights of its best
@@ -203,9 +204,8 @@ class MBPO(SAC):
                     p.copy_(saved)
         final = self.holdout_mse(x[hold], y[hold])
         self.ensemble.elites.copy_(torch.argsort(final)[: cfg.mbpo_elites])
-        # what the authors' code logs of a fit (mbpo.py _train_model: the holdout loss, epochs)
-        self.last_fit = {"real_rows": n, "holdout_rows": n_hold, "epochs": epochs, "updates": updates,
-                         "elite_holdout_mse": float(final[self.ensemble.elites].mean()) if n_hold else None}
+        return {"real_rows": n, "holdout_rows": n_hold, "epochs": epochs, "updates": updates,
+                "elite_holdout_mse": float(final[self.ensemble.elites].mean()) if n_hold else None}
 
     @torch.no_grad()
     def holdout_mse(self, x: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
@@ -228,8 +228,10 @@ class MBPO(SAC):
         return torch.cat([s[:, :d] + out[:, :-1], s[:, d:]], -1), out[:, -1]
 
     @torch.no_grad()
-    def rollout(self, buffer: ReplayBuffer, t: int, generator: torch.Generator) -> None:
-        """Branched rollouts of the current policy in the model, from real states, into the model buffer."""
+    def rollout(self, buffer: ReplayBuffer, t: int, generator: torch.Generator) -> dict:
+        """Branched rollouts of the current policy in the model, from real states, into the model buffer.
+        Returns their length, how many imagined steps they added, and how many of their starts the
+        termination rule let run the whole length."""
         cfg = self.cfg
         h = rollout_length(self.epoch(t), self.schedule)
         n = cfg.mbpo_rollouts_per_step * cfg.mbpo_train_every
@@ -244,16 +246,14 @@ class MBPO(SAC):
             s = s_next[alive]
             if len(s) == 0:
                 break
-        # the rollouts' length, how many imagined steps they added, and how many of their starts
-        # the termination rule let run the whole length
-        self.last_rollout = {"rollout_length": h, "rollouts": n, "model_steps": added, "alive_at_end": len(s)}
+        return {"rollout_length": h, "rollouts": n, "model_steps": added, "alive_at_end": len(s)}
 
     def prepare(self, t: int, buffer: ReplayBuffer, generator: torch.Generator) -> None:
         if (t - self.cfg.warmup_steps) % self.cfg.mbpo_train_every == 0:
-            self.train_model(buffer, generator)
+            fit = self.train_model(buffer, generator)
             self.model_buffer.resize(self.model_buffer_capacity(t))
-            self.rollout(buffer, t, generator)
-            self.fit_rows.append({"step": t, "epoch": self.epoch(t), **self.last_fit, **self.last_rollout,
+            rolled = self.rollout(buffer, t, generator)
+            self.fit_rows.append({"step": t, "epoch": self.epoch(t), **fit, **rolled,
                                   "model_buffer": self.model_buffer.size,
                                   "model_buffer_capacity": self.model_buffer.capacity})
 

@@ -79,6 +79,11 @@ class SB3View:
         return None
 
 
+def ent_coef(cfg: Config) -> str | float:
+    """SAC's entropy coefficient as SB3 and SBX spell it: "auto_<initial alpha>" where alpha is tuned."""
+    return f"auto_{cfg.alpha_init}" if cfg.alpha_tuning == "auto" else cfg.alpha
+
+
 def build_model(cfg: Config, env):
     from stable_baselines3 import SAC, TD3
     from stable_baselines3.common.noise import NormalActionNoise
@@ -92,8 +97,7 @@ def build_model(cfg: Config, env):
                   policy_kwargs={"net_arch": [cfg.hidden, cfg.hidden]}, seed=cfg.seed, device=cfg.device,
                   verbose=0)
     if cfg.agent == "sb3-sac":
-        tuned = cfg.alpha_tuning == "auto"
-        return SAC("MlpPolicy", env, ent_coef=f"auto_{cfg.alpha_init}" if tuned else cfg.alpha,
+        return SAC("MlpPolicy", env, ent_coef=ent_coef(cfg),
                    target_entropy="auto" if cfg.target_entropy == "auto" else float(cfg.target_entropy),
                    **common)
     return TD3("MlpPolicy", env, policy_delay=cfg.policy_delay, target_policy_noise=cfg.target_noise,

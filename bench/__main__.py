@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> None:
             for ours, reference, _, _ in PAIRS:
                 if args.algos and ours not in args.algos:
                     continue
-                if reference.startswith("sbx-sac") and not sbx_alone:
+                if sbx_ref.is_sbx(reference) and not sbx_alone:
                     skipped.append(f"{env}: {ours} against {reference}")
                     print(f"{env}: SBX skipped (no SBX environment at {args.sbx_python}; make bench builds it)",
                           flush=True)
@@ -114,7 +114,7 @@ def measure_pair(pool, env: str, ours: str, reference: str, args, sbx_control: b
     runs, found, cores = {ours: [], reference: [], "control": []}, {}, []
     for r in range(args.repeats):
         for algo in (ours, reference) if r % 2 == 0 else (reference, ours):
-            if not algo.startswith("sbx-sac"):
+            if not sbx_ref.is_sbx(algo):
                 name, sets = what_runs(algo)
                 runs[algo].append(pool.submit(measure, name, env, args.warmup, args.steps, sets).result()["sps"])
                 continue
@@ -126,7 +126,7 @@ def measure_pair(pool, env: str, ours: str, reference: str, args, sbx_control: b
                 cores += [out["cores"]] if key == algo else []
     pair = tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a],
                   "date": str(datetime.date.today()), "versions": found.get(a, reference_versions(a)),
-                  **({"cores": cores} if a.startswith("sbx-sac") else {})} for a in (ours, reference))
+                  **({"cores": cores} if sbx_ref.is_sbx(a) else {})} for a in (ours, reference))
     control = ({"env": env, "alone": runs[reference], "control": runs["control"], "versions": found["control"]}
                if runs["control"] else None)
     return pair, control
@@ -135,10 +135,11 @@ def measure_pair(pool, env: str, ours: str, reference: str, args, sbx_control: b
 def sbx_settings(ours: str = "sac", env: str = "Hopper-v5") -> dict:
     """The settings of the row's `ours` (its preset at the paper profile) for SBX's SAC: Table 1's
     for `sac`, sac-ref's (alpha tuned from 1.0 toward -|A|, no added noise) for `sac-ref`."""
+    from baselines.sb3 import ent_coef
     from sweeps.spec import build_config
     cfg = build_config(ours, env, 0, "paper", overrides={"compile": "off"})
     return {"lr": cfg.lr_actor, "batch_size": cfg.batch_size, "tau": cfg.tau_critic, "gamma": cfg.gamma,
-            "alpha": f"auto_{cfg.alpha_init}" if cfg.alpha_tuning == "auto" else cfg.alpha,
+            "alpha": ent_coef(cfg),
             "explore_noise": cfg.explore_noise, "hidden": cfg.hidden}
 
 

@@ -83,6 +83,11 @@ def measure_sbx(env_id: str, warmup: int, steps: int, settings: dict) -> dict:
             "python": sys.executable, "versions": versions()}
 
 
+def is_sbx(name: str) -> bool:
+    """Whether a bench row's name is SBX's SAC (at Table 1's settings or at sac-ref's)."""
+    return name.startswith("sbx-sac")
+
+
 def pin(core: int | None) -> None:
     """Keep this process, and every thread it starts, on one core (Linux; elsewhere a no-op).
 

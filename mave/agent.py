@@ -299,7 +299,7 @@ class MAVE(ActorCritic):
         """Q(s, a_bar), Q(s, a), and the model and real targets of Eq. (12)-(14).
 
         The ablations swap one term each (Appendix I); `next_action_at` and `model_terminal`
-        choose the model half's a' and terminal mask (docs/REPRODUCTION.md 3, 6.6).
+        choose the model half's a' and terminal mask (docs/REPRODUCTION.md 3 and 6).
         """
         s, a, r, s_next, not_done = batch
         cfg = self.cfg

@@ -129,7 +129,7 @@ class TwinCritic(nn.Module):
             return self.net(torch.cat([s, a], dim=-1)).squeeze(-1)
         first = self.net.layers[0]
         h = FirstLayerAtAction.apply(s, a, first.weight.detach(), first.bias.detach())
-        return self.net.after_first(h, frozen=True).squeeze(-1)
+        return self.net.from_first(h, True, None).squeeze(-1)  # h is this call's own: no copy on the hot path
 
 
 class TanhModeActor(nn.Module):
@@ -247,9 +247,10 @@ class GaussianPolicy(TanhModeActor):
         return np.minimum(std, self.max_std) if self.std_bound == "clamp" else std
 
     def heads(self, out):
-        """The mean head's and the std head's outputs from the net's output (torch or NumPy)."""
+        """The mean head's and the std head's outputs from the members' outputs: the net's (E, B, out)
+        tensor, or a list of one NumPy array a member."""
         if self.shared:
-            return out[0, ..., :self.mean_width], out[0, ..., self.mean_width:]
+            return out[0][..., :self.mean_width], out[0][..., self.mean_width:]
         return out[0], out[1]
 
     def distribution(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -268,7 +269,7 @@ class GaussianPolicy(TanhModeActor):
 
         @np.errstate(invalid="ignore", over="ignore")  # a diverged actor: the loop's check stops it
         def draw(s: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-            out_mean, out_std = self.heads(np.stack([net(s) for net in members]))
+            out_mean, out_std = self.heads([net(s) for net in members])
             noise = rng.standard_normal(out_mean.shape, dtype=np.float32)
             if self.squashed:
                 mean, std = out_mean, np.exp(np.clip(out_std, -20.0, 2.0))

@@ -105,25 +105,36 @@ def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dic
     return pd.DataFrame(rows)
 
 
-def published_points(df: pd.DataFrame, published: dict, window: float) -> pd.DataFrame:
+def published_points(df: pd.DataFrame, published: dict, window: float, offset: float = 0) -> pd.DataFrame:
     """Each run of an arm with a published curve (finished or not), at each published step: the
-    mean of its evaluations within +-window steps, and where that lies against the published band."""
+    mean of its evaluations within +-window steps, and where that lies against the published band;
+    with an `offset`, the same at step + offset (`ours_late`, `where_late`: the published curve's
+    step counter read as leaving out the first `offset` steps)."""
     rows = []
     for algo, tasks in (published or {}).items():
         for env, points in tasks.items():
             runs = df[(df["algo"] == algo) & (df["env"] == env)]
             for seed, run in runs.groupby("seed"):
                 reached = int(run["step"].max())
+                row = {"algo": algo, "env": env, "seed": int(seed), "status": run["status"].iloc[0],
+                       "last_step": reached}
                 for p in points:
-                    near = run[(run["step"] - p["step"]).abs() <= window]["return_mean"]
-                    got = near.mean() if reached >= p["step"] and len(near) else np.nan
-                    where = ("not reached" if np.isnan(got) else "below" if got < p["low"]
-                             else "above" if got > p["high"] else "inside")
-                    rows.append({"algo": algo, "env": env, "seed": int(seed), "status": run["status"].iloc[0],
-                                 "last_step": reached, "step": int(p["step"]),
+                    got, where = band_at(run, p, p["step"], window)
+                    rows.append({**row, "step": int(p["step"]),
                                  "published": f"{p['mean']:.0f} [{p['low']:.0f}, {p['high']:.0f}]",
-                                 "ours": got, "where": where})
+                                 "ours": got, "where": where,
+                                 **(dict(zip(("ours_late", "where_late"), band_at(run, p, p["step"] + offset, window)))
+                                    if offset else {})})
     return pd.DataFrame(rows)
+
+
+def band_at(run: pd.DataFrame, point: dict, step: float, window: float) -> tuple[float, str]:
+    """A run's mean return over its evaluations within +-window of `step`, and where it lies against
+    the published band of `point` (nan and "not reached" before the run gets to `step`)."""
+    near = run[(run["step"] - step).abs() <= window]["return_mean"]
+    got = near.mean() if run["step"].max() >= step and len(near) else np.nan
+    return got, ("not reached" if np.isnan(got) else "below" if got < point["low"]
+                 else "above" if got > point["high"] else "inside")
 
 
 def pair_figures(df: pd.DataFrame, out: Path, pairs, thresholds, profile: str = "validate",
@@ -190,7 +201,8 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
     done = complete_runs(df)
     finals = stats.final_returns(done)
     table = comparison(finals, stats.curve_areas(done), pairs, thresholds, margin)
-    points = published_points(df, published, float(spec.get("published_window", 2500)))
+    offset = float(spec.get("published_offset", 0))
+    points = published_points(df, published, float(spec.get("published_window", 2500)), offset)
     counts = df.groupby(["algo", "env"])["seed"].nunique().rename("runs").reset_index()
     states = df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
     if figures_dir is not None and not df.empty:
@@ -214,7 +226,10 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
         ", ".join(f"{env} {v:.0f}" for env, v in sorted(thresholds.items())) +
         "), fixed in the grid file before the runs. Only complete runs count in a pair.", "",
         markdown(table[shown], 1) if not table.empty else "(no pair has complete runs on both sides yet)", "",
-        *(["Against the published curve (every run, finished or not):", "",
+        *(["Against the published curve (every run, finished or not)" + (
+            f"; `ours_late` and `where_late`, exploratory, at the published step + {offset:,.0f} (the "
+            "published counter read as leaving out the authors' initial exploration steps, which ours counts; "
+            "the verdict is `where`)" if offset else "") + ":", "",
            markdown(points, 0) if not points.empty else "(no run yet)", ""] if published else []),
         f"Runs found: {', '.join(f'{n} {s}' for s, n in sorted(states.items())) or 'none'}.", "",
         "Per algorithm (complete runs):", "", markdown(stats.summary_table(finals), 1) if not finals.empty else "(none)", "",

@@ -406,6 +406,15 @@ def test_a_run_against_a_published_curve_is_inside_below_above_or_not_reached(tm
     got = validation.published_points(load_runs(tmp_path, "validate-100k"), published, 2500)
     assert got["where"].tolist() == ["inside", "above", "not reached"]
     assert got["ours"].iloc[0] == 2000.0 and got["last_step"].iloc[0] == 75000
+    assert "ours_late" not in got
+    # read on the authors' counter (5k later): 55k is still 2,000, 80k is past the run's end
+    late = validation.published_points(load_runs(tmp_path, "validate-100k"), published, 2500, offset=5000)
+    assert late["where"].tolist() == got["where"].tolist()
+    assert late["where_late"].tolist() == ["inside", "not reached", "not reached"]
+    assert late["ours_late"].iloc[0] == 2000.0
+    # a window that straddles the jump at 60k: the mean of the evaluations at 58k-62k
+    steps60 = validation.published_points(load_runs(tmp_path, "validate-100k"), published, 2500, offset=10000)
+    assert steps60["ours_late"].iloc[0] == (2 * 2000.0 + 3 * 3600.0) / 5
 
 
 def null_verdicts(interval, draw, n=(3, 3), trials=2000, shift=0.0):

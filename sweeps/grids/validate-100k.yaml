@@ -22,6 +22,10 @@ published:
       - {step: 100000, mean: 3300, low: 3100, high: 3400}
 # the run's return at a published step: the mean over its evaluations within +-2.5k steps
 published_window: 2500
+# exploratory, beside the verdict: MBPO's step counter (softlearning rl_algorithm.py, _total_timestep =
+# epoch * epoch_length + timestep) starts after its 5,000 initial exploration steps and ours counts
+# them, so the table also shows each run at the published step + 5,000
+published_offset: 5000
 learning_threshold:
   Hopper-v5: 300
   HalfCheetah-v5: 500

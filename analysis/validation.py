@@ -26,7 +26,7 @@ import yaml
 
 from . import stats
 from .load import complete_runs, copy_record, load_runs, versions_words
-from .pages import markdown, replace_marked
+from .pages import markdown, put_marked, replace_marked, write_atomic
 
 GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "validate.yaml"
 # the generated part of docs/VALIDATION.md; text outside the markers is hand-written and kept
@@ -192,8 +192,28 @@ def markers(profile: str) -> tuple[str, str]:
     return f"<!-- validation:{profile}:begin -->", f"<!-- validation:{profile}:end -->"
 
 
+# the README's bullet on the 100k validation, generated from the same tables as the page
+README_BEGIN, README_END = "<!-- validation-100k:begin -->", "<!-- validation-100k:end -->"
+
+
+def readme_bullet(table: pd.DataFrame, points: pd.DataFrame) -> str:
+    """What the 100k validation shows, one bullet: each pair's verdict per task, then each run held
+    against a published curve, where it is at each published step (or how far it has got)."""
+    pairs = [f"`{r.ours}` against `{r.reference}` on {r.env} ({r.runs} runs): {r.verdict}"
+             for r in table.itertuples()] if not table.empty else ["no pair has complete runs on both sides yet"]
+    curves = []
+    for (algo, env, seed), run in (points.groupby(["algo", "env", "seed"]) if not points.empty else []):
+        at = [f"{r.step // 1000}k {r.where} ({r.ours:,.0f} against {r.published})" for r in run.itertuples()
+              if r.where != "not reached"]
+        curves.append(f"`{algo}` {env} seed {seed}: " + ("; ".join(at) if at else "no published step reached yet")
+                      + ("" if run["status"].iloc[0] == "complete" else f" (at {run['last_step'].iloc[0]:,} steps so far)"))
+    return "\n".join([README_BEGIN, "- **Implementations at 100k steps** ([docs/VALIDATION.md](docs/VALIDATION.md), "
+                      "an equivalence margin fixed before the runs): " + "; ".join(pairs) + ". Against MBPO's "
+                      "published Hopper curve: " + ("; ".join(curves) if curves else "no run yet") + ".", README_END])
+
+
 def write(results: Path, out: Path, command: str, figures_dir: Path | None = None,
-          profile: str = "validate", grid: Path = GRID) -> str:
+          profile: str = "validate", grid: Path = GRID, readme: Path | None = None) -> str:
     spec = yaml.safe_load(Path(grid).read_text())
     pairs, thresholds = read_grid(grid)
     margin, published = spec.get("margin"), spec.get("published") or {}
@@ -235,6 +255,9 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
         "Per algorithm (complete runs):", "", markdown(stats.summary_table(finals), 1) if not finals.empty else "(none)", "",
         end])
     replace_marked(out, begin, end, text, head="# Validation: our implementations against outside references\n")
+    if published and readme is not None and Path(readme).exists() and README_BEGIN in Path(readme).read_text():
+        write_atomic(readme, put_marked(Path(readme).read_text(), README_BEGIN, README_END,
+                                        readme_bullet(table, points)))
     return text
 
 
@@ -246,6 +269,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--command", default=None)
     p.add_argument("--figures", default="paper_figures/validate")
     p.add_argument("--record", default=None, help="copy the runs' eval.csv, config.json, DONE here")
+    p.add_argument("--readme", default="README.md", help="whose validation bullet to rewrite (validate-100k)")
     args = p.parse_args(argv)
     results = Path(args.results)
     grid = GRID.parent / f"{args.profile}.yaml"
@@ -254,7 +278,7 @@ def main(argv: list[str] | None = None) -> None:
     if not (results / args.profile).is_dir():
         raise SystemExit(f"error: no {args.profile} runs under {results}; run make {args.profile} first")
     command = args.command or f"make {args.profile}"
-    print(write(results, Path(args.out), command, Path(args.figures), args.profile, grid))
+    print(write(results, Path(args.out), command, Path(args.figures), args.profile, grid, Path(args.readme)))
     if args.record:
         print(f"copied {copy_record(results, Path(args.record), args.profile)} runs into {args.record}")
 

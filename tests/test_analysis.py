@@ -650,3 +650,28 @@ def test_validation_figure_draws_a_published_curve_beside_a_run_that_is_still_go
                                     "validate-100k", published)
     assert [p.name for p in drawn] == ["validate-100k-Hopper-v5.png", "validate-100k-Hopper-v5.pdf"]
     assert drawn[0].stat().st_size > 10_000
+
+
+def test_validation_100k_writes_the_readme_bullet_from_its_tables_and_keeps_the_rest(tmp_path):
+    """The README's validation bullet says each pair's verdict and where the mbpo-ref run is against
+    the published curve (its own numbers, as the page's table has them); text around it stays."""
+    from analysis import validation
+    steps = list(range(1000, 101000, 1000))
+    for seed, (ours, ref) in enumerate([(1000.0, 1010.0), (1100.0, 1090.0), (900.0, 905.0),
+                                        (1050.0, 1040.0), (950.0, 960.0)]):
+        write_run(tmp_path, "sac-ref", "Hopper-v5", seed, steps, [ours] * len(steps), profile="validate-100k")
+        write_run(tmp_path, "sb3-sac", "Hopper-v5", seed, steps, [ref] * len(steps), profile="validate-100k")
+    part = steps[:60]
+    write_run(tmp_path, "mbpo-ref", "Hopper-v5", 0, part, [1000.0] * len(part), profile="validate-100k", done=False)
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# R\n\nabove\n{validation.README_BEGIN}\nold\n{validation.README_END}\nbelow\n")
+    doc = tmp_path / "VALIDATION.md"
+    grid = validation.GRID.parent / "validate-100k.yaml"
+    text = validation.write(tmp_path, doc, "make validate-100k", None, "validate-100k", grid, readme)
+    bullet = readme.read_text()
+    assert bullet.startswith("# R\n\nabove\n") and bullet.endswith("\nbelow\n") and "old" not in bullet
+    row = next(line for line in text.splitlines() if line.startswith("| Hopper-v5 | sac-ref | sb3-sac |"))
+    assert row.split("|")[-2].strip() == "equivalent (within +-200)"
+    assert "`sac-ref` against `sb3-sac` on Hopper-v5 (5 / 5 runs): equivalent (within +-200)" in bullet
+    assert ("`mbpo-ref` Hopper-v5 seed 0: 50k below (1,000 against 1800 [1200, 2300]) (at 60,000 steps so far)"
+            in bullet)

@@ -48,6 +48,8 @@ def what_runs(name: str) -> tuple[str, dict | None]:
 
 
 START, END = "<!-- bench:start -->", "<!-- bench:end -->"
+# the page's answer: every row that carries a goal, generated from the same record as the table
+GOALS_START, GOALS_END = "<!-- bench-goals:start -->", "<!-- bench-goals:end -->"
 
 
 def machine() -> str:
@@ -80,10 +82,7 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
              "|---|---|---:|---|---:|---:|---:|---|---|"]
     sps = {}
     for ours, ref in pairs:
-        _, _, need, put = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
-        need = asked(need, ours["env"])
-        ratio = ours["sps"] / ref["sps"]
-        verdict = "" if need is None else ("met" if ratio >= need else "**not met**")
+        ratio, need, put, verdict = judged(ours, ref)
         lines.append(f"| {ours['env']} | {ours['algo']} | {runs(ours)} | {ref['algo']} | {runs(ref)} "
                      f"| {ratio:.2f} | {put.format(need) if need is not None else ''} | {verdict} "
                      f"| {ours.get('date', 'before 2026-12-16')} |")
@@ -114,6 +113,26 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
                   f"{loading['rows']:,} rows, one evaluation every 500 steps to 3M): {loading['seconds']:.1f} s "
                   f"(asked < 5 s: {verdict})."]
     return "\n".join(lines + ["", END])
+
+
+def judged(ours: dict, ref: dict) -> tuple[float, float | None, str, str]:
+    """A row's ratio (ours / reference in steps/s), the least ratio asked of it on its task (None:
+    no goal), how the goal is put, and "met" / "**not met**" ("" without a goal)."""
+    _, _, need, put = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
+    need = asked(need, ours["env"])
+    ratio = ours["sps"] / ref["sps"]
+    return ratio, need, put, "" if need is None else ("met" if ratio >= need else "**not met**")
+
+
+def goals(pairs: list[tuple[dict, dict]]) -> str:
+    """The rows that carry a goal, one line each: ratio, goal, verdict and when it was measured."""
+    lines = [GOALS_START]
+    for ours, ref in pairs:
+        ratio, need, put, verdict = judged(ours, ref)
+        if need is not None:
+            lines.append(f"- {ours['env']}: `{ours['algo']}` against `{ref['algo']}`: {ratio:.2f} "
+                         f"({put.format(need)}: {verdict}; measured {ours.get('date', 'before 2026-12-16')})")
+    return "\n".join(lines + [GOALS_END])
 
 
 def merged(record: dict, pairs: list, evals: list[dict], loading: dict | None, controls: list[dict]) -> dict:

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from bench.evaluation import measure_eval, replay_seconds
-from bench.report import END, START, render, write
+from bench.report import END, GOALS_END, GOALS_START, START, goals, render, write
 from bench.throughput import measure
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -104,6 +104,11 @@ def test_sbx_rows_ask_per_task_of_the_like_with_like_pair_only():
     assert "| Humanoid-v5 | sac-ref | 130.0 | sbx-sac-ref | 125.0 | 1.04 | >= 1.0 | met |" in text
     # the paper's sac has the two-net actor: no goal against SBX's one-trunk actor
     assert "| Hopper-v5 | sac | 130.0 | sbx-sac | 125.0 | 1.04 |  |  |" in text
+    # the page's answer lists the rows with a goal, from the same numbers
+    answer = goals(pairs).splitlines()
+    assert answer[0] == GOALS_START and answer[-1] == GOALS_END and len(answer) == 4
+    assert answer[1] == "- Hopper-v5: `sac-ref` against `sbx-sac-ref`: 1.04 (>= 1.1: **not met**; measured before 2026-12-16)"
+    assert answer[2].startswith("- Humanoid-v5: `sac-ref` against `sbx-sac-ref`: 1.04 (>= 1.0: met;")
 
 
 def test_sbx_runs_the_settings_of_its_rows_ours():

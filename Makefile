@@ -97,7 +97,7 @@ validate: install
 		--figures "$(RECORD_FIGURES)/validate" --record docs/validation
 
 # the baselines at 100k steps against SB3 and MBPO's published Hopper curve (sweeps/grids/validate-100k.yaml;
-# make plan GRID=validate-100k PROFILE=validate-100k prices it: mbpo-ref takes about a core-day a run);
+# make plan GRID=validate-100k PROFILE=validate-100k prices it: mbpo-ref takes about 7 core-hours a run alone, 10 beside another);
 # SEEDS, TASKS and ALGOS narrow it; finished runs are copied to docs/validation/ to be committed
 validate-100k: install
 	-@$(VENV)/bin/mave sweep validate-100k --profile validate-100k $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)"

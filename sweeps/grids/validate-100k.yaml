@@ -5,7 +5,7 @@ algos: [mbpo-ref, sac-ref, sb3-sac, td3-ref, sb3-td3]
 tasks: [Hopper-v5, HalfCheetah-v5]
 seeds: 0-4
 seeds_of:
-  mbpo-ref: {Hopper-v5: 0-1}   # 20 updates a step: about a core-day a run here
+  mbpo-ref: {Hopper-v5: 0-1}   # 20 updates a step: about 7 core-hours a run alone here, 10 beside another
 pairs:
   - [sac-ref, sb3-sac]   # SB3's SAC actor and rl-zoo's settings, both
   - [td3-ref, sb3-td3]   # our TD3 against SB3's, target actor tau 0.005, noise 0.1

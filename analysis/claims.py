@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from sweeps.seeds import parse_seeds  # the grid file's spelling of seeds (torch-free)
+from sweeps.seeds import parse_seeds, seeds_of  # the grid file's spelling of seeds (torch-free)
 
 from . import forces, stats
 from .load import complete_runs, load_runs, run_meta, versions_words
@@ -324,7 +324,14 @@ def read_plan(path: Path = GRID) -> dict:
     and `secondary` (each with its own seeds where it names them)."""
     grid = yaml.safe_load(Path(path).read_text()) or {}
     return {"primary": grid.get("primary") or {"level": 0.05, "comparisons": []},
-            "secondary": grid.get("secondary") or []}
+            "secondary": grid.get("secondary") or [], "planned": planned_runs(grid)}
+
+
+def planned_runs(grid: dict) -> dict[tuple[str, str], int]:
+    """(arm, task) -> the runs the grid plans for it: its `seeds_of`, else the grid's seeds."""
+    narrowed, every = seeds_of(grid), parse_seeds(str(grid.get("seeds", "0")))
+    return {(algo, env): len(narrowed[algo].get(env, narrowed[algo].get("*", ()))) if algo in narrowed else len(every)
+            for algo in grid.get("algos", []) for env in grid.get("tasks", [])}
 
 
 def elsewhere(planned: dict) -> bool:
@@ -357,6 +364,7 @@ def primary_family(runs: pd.DataFrame, plan: dict | None) -> pd.DataFrame:
     decide nothing), with what would decide the rest."""
     family = (plan or {}).get("primary") or {}
     comparisons, level = family.get("comparisons") or [], float(family.get("level", 0.05))
+    planned = (plan or {}).get("planned") or {}
     rows = []
     for c in comparisons:
         (a, b), env = c["arms"], c["task"]
@@ -366,10 +374,11 @@ def primary_family(runs: pd.DataFrame, plan: dict | None) -> pd.DataFrame:
         rows.append({"task": env, "policy": POLICIES.get(b, b), "MAVE": a, "SAC": b, "runs": f"{len(x)} / {len(y)}",
                      "MAVE's mean": x.mean() if len(x) else np.nan, "SAC's mean": y.mean() if len(y) else np.nan,
                      "difference": x.mean() - y.mean() if enough else np.nan, "Welch 95%": (lo, hi),
-                     "p": stats.welch_p(x, y) if enough else np.nan, "_x": x, "_y": y})
+                     "p": stats.welch_p(x, y) if enough else np.nan, "_x": x, "_y": y,
+                     "_planned": min(planned.get((a, env), 0), planned.get((b, env), 0))})
     adjusted = stats.holm([r["p"] for r in rows])
     for r, p in zip(rows, adjusted):
-        x, y = r.pop("_x"), r.pop("_y")
+        x, y, want = r.pop("_x"), r.pop("_y"), r.pop("_planned")
         r["Holm p"] = p
         if min(len(x), len(y)) < MIN_RUNS_VERDICT:
             r["verdict"] = too_few(**{r["MAVE"]: len(x), r["SAC"]: len(y)})
@@ -383,6 +392,10 @@ def primary_family(runs: pd.DataFrame, plan: dict | None) -> pd.DataFrame:
             r["what would decide it"] = (f"about {n} runs an arm if the difference and spread are as measured, "
                                          "or the paper's 1M-3M steps" if n else
                                          "over 1,000 runs an arm at the measured difference; the paper's 1M-3M steps")
+        if min(len(x), len(y)) < want:
+            # the test is fixed at the planned runs; read before them it is provisional (looking at it
+            # as runs come in and stopping once it decides would raise its error rate)
+            r["verdict"] += f" (interim: {min(len(x), len(y))} of {want} planned runs an arm)"
     return pd.DataFrame(rows)
 
 

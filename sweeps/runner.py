@@ -20,7 +20,7 @@ from mave import runlog
 from mave.errors import ConfigError
 
 from . import spec
-from .seeds import parse_seeds
+from .seeds import parse_seeds, seeds_of
 
 
 @dataclass(frozen=True)
@@ -42,21 +42,6 @@ class Plan:
     jobs: list[Job]
     skipped_algos: list[str]  # named by the grid but not implemented yet
     configs: dict = field(default_factory=dict)  # Job -> its resolved Config
-
-
-def seeds_of(table: dict) -> dict[str, dict[str, set[int]]]:
-    """A grid's `seeds_of`: algorithm -> task -> its seeds ("*": every task of the grid).
-
-    `algo: 0-2` narrows an algorithm to those seeds on every task; `algo: {Hopper-v5: 0-9}` runs it
-    on the tasks named alone, each with its own seeds.
-    """
-    out = {}
-    for algo, value in (table.get("seeds_of") or {}).items():
-        if isinstance(value, dict):
-            out[algo] = {task: set(parse_seeds(str(v))) for task, v in value.items()}
-        else:
-            out[algo] = {"*": set(parse_seeds(str(value)))}
-    return out
 
 
 def plan(grid: str, profile: str, seeds: str | None = None, tasks: str | None = None,

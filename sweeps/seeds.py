@@ -1,4 +1,4 @@
-"""SEEDS=0-9, 0,3,5 or 2."""
+"""SEEDS=0-9, 0,3,5 or 2, and a grid's per-arm seeds (`seeds_of`)."""
 from __future__ import annotations
 
 from mave.errors import ConfigError
@@ -16,4 +16,19 @@ def parse_seeds(text: str) -> list[int]:
         if first < 0 or last < first:
             raise ConfigError(f"SEEDS range {part!r} is empty or negative; write it low-high, e.g. 0-9")
         out.extend(s for s in range(first, last + 1) if s not in out)
+    return out
+
+
+def seeds_of(table: dict) -> dict[str, dict[str, set[int]]]:
+    """A grid's `seeds_of`: algorithm -> task -> its seeds ("*": every task of the grid).
+
+    `algo: 0-2` narrows an algorithm to those seeds on every task; `algo: {Hopper-v5: 0-9}` runs it
+    on the tasks named alone, each with its own seeds.
+    """
+    out = {}
+    for algo, value in (table.get("seeds_of") or {}).items():
+        if isinstance(value, dict):
+            out[algo] = {task: set(parse_seeds(str(v))) for task, v in value.items()}
+        else:
+            out[algo] = {"*": set(parse_seeds(str(value)))}
     return out

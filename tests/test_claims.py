@@ -51,7 +51,8 @@ def test_claims_table_verdicts(tmp_path):
     doc = tmp_path / "CLAIMS.md"
     doc.write_text("# head\n\nreading by hand\n\n" + claims.BEGIN + "\nold\n" + claims.END + "\n\ntail\n")
     table = claims.write(tmp_path, doc, bench)
-    assert find(table, "1.", "mave-lin - sac")["verdict"] == "reproduced"  # 1010 against 520
+    # 1010 against 520, 3 runs an arm of the grid's 10
+    assert find(table, "1.", "mave-lin - sac")["verdict"] == "reproduced (interim: 3 of 10 planned runs an arm)"
     # decided here, at 100k steps; a late-training claim left open would need the paper's budget
     assert find(table, "1.", "mave-lin - sac")["decided by"].startswith("this budget")
     assert find(table, "2.", "spread mave-lin - sac")["decided by"] == claims.PAPER_BUDGET
@@ -99,7 +100,8 @@ def test_a_task_run_with_a_few_arms_gets_their_rows_alone(tmp_path):
                       q_bias=[-1.0 - seed] * 10)
     table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None)
     cheetah = table[table["task"] == "HalfCheetah-v5"]
-    assert find(table, "1.", "mave-lin - sac", "HalfCheetah-v5")["verdict"] == "reproduced"
+    assert find(table, "1.", "mave-lin - sac", "HalfCheetah-v5")["verdict"] == \
+        "reproduced (interim: 3 of 5 planned runs an arm)"
     # both underestimate alike: nothing for MAVE to avoid, and the row says so
     assert find(table, "7.", "bias size mave-lin - sac", "HalfCheetah-v5")["verdict"] == \
         "not testable: sac does not overestimate here (no bias shown); mave-lin's bias is not shown different"
@@ -197,6 +199,23 @@ def test_the_primary_family_is_holm_corrected_and_answers_first(tmp_path):
     first = doc.read_text().split(claims.ANSWER_END)[0]
     assert "**Does MAVE beat SAC?**" in first and "| Hopper-v5 | the squashed policy | mave-lin-squashed |" in first
     assert "about " in first.split("mave-lin-squashed")[1]  # what would decide it: runs an arm
+
+
+def test_a_primary_verdict_before_its_planned_runs_says_it_is_interim(tmp_path):
+    """The grid plans the primary arms' runs (seeds_of); a verdict read at fewer says so, one at the
+    planned count does not."""
+    planned = claims.read_plan()["planned"]
+    assert planned[("sac", "Hopper-v5")] == 10 and planned[("mave-lin-squashed", "HalfCheetah-v5")] == 5
+    assert planned[("td3", "HalfCheetah-v5")] == 0 and planned[("mave-lin-slow", "Hopper-v5")] == 10
+    for seed in range(5):
+        write_run(tmp_path, "mave-lin", "Hopper-v5", seed, STEPS, [2000.0 + 10 * seed] * 10, profile="evidence")
+        write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [1000.0 + 10 * seed] * 10, profile="evidence")
+    runs = claims.per_run(claims.complete_runs(claims.load_runs(tmp_path, "evidence")))
+    comparisons = [{"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin", "sac"]}]
+    for want, verdict in ((10, "reproduced (interim: 5 of 10 planned runs an arm)"), (5, "reproduced")):
+        plan = {"primary": {"level": 0.05, "comparisons": comparisons},
+                "planned": {("mave-lin", "Hopper-v5"): want, ("sac", "Hopper-v5"): want}}
+        assert claims.primary_family(runs, plan)["verdict"].tolist() == [verdict]
 
 
 def test_a_planned_secondary_test_uses_only_its_seeds(tmp_path):

@@ -141,12 +141,14 @@ def merged(record: dict, pairs: list, evals: list[dict], loading: dict | None, c
     "plan") kept, so a run of some rows neither drops the rest nor the costs `make plan` reads."""
     def key(pair) -> tuple:
         return pair[0]["algo"], pair[1]["algo"], pair[0]["env"]
-    new, tasks, checked = {key(p) for p in pairs}, {e["env"] for e in evals}, {c["env"] for c in controls}
+    def row(check) -> tuple:
+        return check["env"], check.get("algo")
+    new, tasks, checked = {key(p) for p in pairs}, {e["env"] for e in evals}, {row(c) for c in controls}
     return {**record,
             "pairs": [p for p in record.get("pairs", []) if key(p) not in new] + [list(p) for p in pairs],
             "evaluations": [e for e in record.get("evaluations", []) if e["env"] not in tasks] + evals,
             "loading": loading if loading is not None else record.get("loading"),
-            "sbx_controls": [c for c in record.get("sbx_controls", []) if c["env"] not in checked] + controls}
+            "sbx_controls": [c for c in record.get("sbx_controls", []) if row(c) not in checked] + controls}
 
 
 def reference_lines(pairs: list[tuple[dict, dict]], controls: list[dict]) -> list[str]:
@@ -167,7 +169,8 @@ def reference_lines(pairs: list[tuple[dict, dict]], controls: list[dict]) -> lis
                           "busy over its timed steps (its CPU time over the wall time; every run is pinned to one core)."]
     for c in controls:
         ratio, noise, agree = noise_check(c["alone"], c["control"])
-        lines += ["", f"Check, {c['env']}: the same SBX script in the project's environment ran "
+        lines += ["", f"Check, {c['env']}" + (f", {c['algo']}" if c.get("algo") else "") +
+                  ": the same SBX script in the project's environment ran "
                       f"{', '.join(f'{x:.1f}' for x in c['control'])} steps/s against "
                       f"{', '.join(f'{x:.1f}' for x in c['alone'])} alone: {ratio:.2f}x, "
                       + (f"within the run-to-run noise (+-{noise:.0%})." if agree

@@ -286,6 +286,13 @@ def test_a_partial_run_replaces_its_rows_and_keeps_the_rest_of_the_record():
     assert new["evaluations"] == [{"env": "Ant-v5", "ratio": 1.0}, {"env": "Hopper-v5", "ratio": 1.2}]
     assert new["loading"] == {"seconds": 4.0} and new["plan"] == record["plan"]  # bench-plan's cells stay
     assert len(new["sbx_controls"]) == 1
+    # a check belongs to its SBX row: a new sbx-sac-ref check keeps the task's sbx-sac one
+    checks = [{"env": "Hopper-v5", "algo": "sbx-sac", "alone": [120.0], "control": [118.0]}]
+    later = merged({**record, "sbx_controls": checks}, [], [], None,
+                   [{"env": "Hopper-v5", "algo": "sbx-sac-ref", "alone": [100.0], "control": [101.0]}])
+    assert [c["algo"] for c in later["sbx_controls"]] == ["sbx-sac", "sbx-sac-ref"]
+    lines = render([], [], Namespace(warmup=5000, steps=500, repeats=2), None, None, later["sbx_controls"])
+    assert "Check, Hopper-v5, sbx-sac-ref: the same SBX script in the project's environment ran 101.0" in lines
     text = render(new["pairs"], [], Namespace(warmup=5000, steps=500, repeats=2), None)
     assert "| Hopper-v5 | mave | 60.0 | sac | 100.0 | 0.60 | time <= 1.9x | met | before 2026-12-16 |" in text
 

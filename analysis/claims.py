@@ -26,11 +26,11 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from sweeps.seeds import parse_seeds, seeds_of  # the grid file's spelling of seeds (torch-free)
+from sweeps.seeds import arm_seeds, parse_seeds, seeds_of  # the grid file's spelling of seeds (torch-free)
 
 from . import forces, stats
 from .load import complete_runs, load_runs, run_meta, versions_words
-from .pages import markdown, put_marked, write_atomic
+from .pages import markdown, put_marked, update_marked, write_atomic
 from .report import exit_on_bad_input
 
 PROFILE = "evidence"
@@ -330,7 +330,7 @@ def read_plan(path: Path = GRID) -> dict:
 def planned_runs(grid: dict) -> dict[tuple[str, str], int]:
     """(arm, task) -> the runs the grid plans for it: its `seeds_of`, else the grid's seeds."""
     narrowed, every = seeds_of(grid), parse_seeds(str(grid.get("seeds", "0")))
-    return {(algo, env): len(narrowed[algo].get(env, narrowed[algo].get("*", ()))) if algo in narrowed else len(every)
+    return {(algo, env): len(arm_seeds(narrowed, algo, env, every))
             for algo in grid.get("algos", []) for env in grid.get("tasks", [])}
 
 
@@ -646,7 +646,7 @@ README_BEGIN, README_END = "<!-- evidence:begin -->", "<!-- evidence:end -->"
 def readme_section(family: pd.DataFrame, table: pd.DataFrame) -> str:
     """The README's evidence bullets, from the same tables as the claims page's first screen."""
     lines = [README_BEGIN, "**Does MAVE beat SAC?** At 100k steps, the primary comparison of "
-             "[docs/CLAIMS.md](docs/CLAIMS.md) (Welch's test, Holm-corrected over its 4 rows):"]
+             f"[docs/CLAIMS.md](docs/CLAIMS.md) (Welch's test, Holm-corrected over its {len(family)} rows):"]
     for _, r in family.iterrows():
         mave, sac = r["MAVE's mean"], r["SAC's mean"]
         lines.append(f"- {r['task']}, {r['policy']}: not run yet." if np.isnan(mave) else
@@ -678,9 +678,7 @@ def write(results: Path, doc: Path, bench: Path | None, command: str = "make cla
     for name, (begin, end) in MARKERS.items():
         page = put_marked(page, begin, end, parts[name])
     write_atomic(doc, page)
-    if readme is not None and Path(readme).exists() and README_BEGIN in Path(readme).read_text():
-        text = Path(readme).read_text()
-        write_atomic(readme, put_marked(text, README_BEGIN, README_END, parts["readme"]))
+    update_marked(readme, README_BEGIN, README_END, parts["readme"])
     return table
 
 

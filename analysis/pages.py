@@ -38,6 +38,16 @@ def write_atomic(doc: Path, text: str) -> None:
     tmp.replace(doc)
 
 
+def update_marked(doc: Path | None, begin: str, end: str, section: str) -> bool:
+    """Put `section` in place of the marked part of `doc` where `doc` exists and has its markers
+    (the README's generated bullets); otherwise leave it alone. Whether it was written."""
+    text = Path(doc).read_text() if doc is not None and Path(doc).exists() else ""
+    if begin not in text or end not in text:
+        return False
+    write_atomic(doc, put_marked(text, begin, end, section))
+    return True
+
+
 def replace_marked(doc: Path, begin: str, end: str, section: str, head: str = "") -> None:
     """Put `section` in place of the marked part of `doc`, keeping the hand-written text around it;
     appended, after `head` for a new file, where there is none (`put_marked`, `write_atomic`)."""

@@ -26,7 +26,7 @@ import yaml
 
 from . import stats
 from .load import complete_runs, copy_record, load_runs, versions_words
-from .pages import markdown, put_marked, replace_marked, write_atomic
+from .pages import markdown, replace_marked, update_marked
 
 GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "validate.yaml"
 # the generated part of docs/VALIDATION.md; text outside the markers is hand-written and kept
@@ -115,16 +115,15 @@ def published_points(df: pd.DataFrame, published: dict, window: float, offset: f
         for env, points in tasks.items():
             runs = df[(df["algo"] == algo) & (df["env"] == env)]
             for seed, run in runs.groupby("seed"):
-                reached = int(run["step"].max())
                 row = {"algo": algo, "env": env, "seed": int(seed), "status": run["status"].iloc[0],
-                       "last_step": reached}
+                       "last_step": int(run["step"].max())}
                 for p in points:
                     got, where = band_at(run, p, p["step"], window)
-                    rows.append({**row, "step": int(p["step"]),
-                                 "published": f"{p['mean']:.0f} [{p['low']:.0f}, {p['high']:.0f}]",
-                                 "ours": got, "where": where,
-                                 **(dict(zip(("ours_late", "where_late"), band_at(run, p, p["step"] + offset, window)))
-                                    if offset else {})})
+                    out = {**row, "step": int(p["step"]),
+                           "published": f"{p['mean']:.0f} [{p['low']:.0f}, {p['high']:.0f}]", "ours": got, "where": where}
+                    if offset:
+                        out["ours_late"], out["where_late"] = band_at(run, p, p["step"] + offset, window)
+                    rows.append(out)
     return pd.DataFrame(rows)
 
 
@@ -205,8 +204,8 @@ def readme_bullet(table: pd.DataFrame, points: pd.DataFrame) -> str:
     for (algo, env, seed), run in (points.groupby(["algo", "env", "seed"]) if not points.empty else []):
         at = [f"{r.step // 1000}k {r.where} ({r.ours:,.0f} against {r.published})" for r in run.itertuples()
               if r.where != "not reached"]
-        curves.append(f"`{algo}` {env} seed {seed}: " + ("; ".join(at) if at else "no published step reached yet")
-                      + ("" if run["status"].iloc[0] == "complete" else f" (at {run['last_step'].iloc[0]:,} steps so far)"))
+        going = "" if run["status"].iloc[0] == "complete" else f" (at {run['last_step'].iloc[0]:,} steps so far)"
+        curves.append(f"`{algo}` {env} seed {seed}: " + ("; ".join(at) if at else "no published step reached yet") + going)
     return "\n".join([README_BEGIN, "- **Implementations at 100k steps** ([docs/VALIDATION.md](docs/VALIDATION.md), "
                       "an equivalence margin fixed before the runs): " + "; ".join(pairs) + ". Against MBPO's "
                       "published Hopper curve: " + ("; ".join(curves) if curves else "no run yet") + ".", README_END])
@@ -223,7 +222,6 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
     table = comparison(finals, stats.curve_areas(done), pairs, thresholds, margin)
     offset = float(spec.get("published_offset", 0))
     points = published_points(df, published, float(spec.get("published_window", 2500)), offset)
-    counts = df.groupby(["algo", "env"])["seed"].nunique().rename("runs").reset_index()
     states = df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
     if figures_dir is not None and not df.empty:
         pair_figures(df if published else done, figures_dir, pairs, thresholds, profile, published)
@@ -255,9 +253,8 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
         "Per algorithm (complete runs):", "", markdown(stats.summary_table(finals), 1) if not finals.empty else "(none)", "",
         end])
     replace_marked(out, begin, end, text, head="# Validation: our implementations against outside references\n")
-    if published and readme is not None and Path(readme).exists() and README_BEGIN in Path(readme).read_text():
-        write_atomic(readme, put_marked(Path(readme).read_text(), README_BEGIN, README_END,
-                                        readme_bullet(table, points)))
+    if published:
+        update_marked(readme, README_BEGIN, README_END, readme_bullet(table, points))
     return text
 
 

@@ -128,8 +128,8 @@ def measure_pair(pool, env: str, ours: str, reference: str, args, sbx_control: b
     pair = tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a],
                   "date": str(datetime.date.today()), "versions": found.get(a, reference_versions(a)),
                   **({"cores": cores} if sbx_ref.is_sbx(a) else {})} for a in (ours, reference))
-    control = ({"env": env, "algo": reference, "alone": runs[reference], "control": runs["control"], "versions": found["control"]}
-               if runs["control"] else None)
+    control = ({"env": env, "algo": reference, "alone": runs[reference], "control": runs["control"],
+                "versions": found["control"]} if runs["control"] else None)
     return pair, control
 
 

@@ -129,7 +129,8 @@ class TwinCritic(nn.Module):
             return self.net(torch.cat([s, a], dim=-1)).squeeze(-1)
         first = self.net.layers[0]
         h = FirstLayerAtAction.apply(s, a, first.weight.detach(), first.bias.detach())
-        return self.net.from_first(h, True, None).squeeze(-1)  # h is this call's own: no copy on the hot path
+        # h is this call's own, so from_first may overwrite it: no copy on the hot path
+        return self.net.from_first(h, frozen=True, member=None).squeeze(-1)
 
 
 class TanhModeActor(nn.Module):

@@ -20,7 +20,7 @@ from mave import runlog
 from mave.errors import ConfigError
 
 from . import spec
-from .seeds import parse_seeds, seeds_of
+from .seeds import arm_seeds, parse_seeds, seeds_of
 
 
 @dataclass(frozen=True)
@@ -71,7 +71,7 @@ def plan(grid: str, profile: str, seeds: str | None = None, tasks: str | None = 
     narrowed = seeds_of(table)
     # seed outermost: a sweep stopped part-way holds every algorithm and task at its first seeds
     jobs = [Job(a, t, s, profile) for s in seed_list for t in task_list for a in chosen
-            if a not in narrowed or s in narrowed[a].get(t, narrowed[a].get("*", ()))]
+            if s in arm_seeds(narrowed, a, t, seed_list)]
     # every config resolves, so no run fails on its settings half-way through
     configs = {job: spec.build_config(job.algo, job.env, job.seed, job.profile, None, overrides) for job in jobs}
     if not jobs:

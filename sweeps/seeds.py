@@ -32,3 +32,10 @@ def seeds_of(table: dict) -> dict[str, dict[str, set[int]]]:
         else:
             out[algo] = {"*": set(parse_seeds(str(value)))}
     return out
+
+
+def arm_seeds(narrowed: dict[str, dict[str, set[int]]], algo: str, task: str, every) -> set[int]:
+    """The seeds `algo` runs on `task`: its `seeds_of` entry (`narrowed`), else `every`."""
+    if algo not in narrowed:
+        return set(every)
+    return narrowed[algo].get(task, narrowed[algo].get("*", set()))

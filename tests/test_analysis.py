@@ -675,3 +675,16 @@ def test_validation_100k_writes_the_readme_bullet_from_its_tables_and_keeps_the_
     assert "`sac-ref` against `sb3-sac` on Hopper-v5 (5 / 5 runs): equivalent (within +-200)" in bullet
     assert ("`mbpo-ref` Hopper-v5 seed 0: 50k below (1,000 against 1800 [1200, 2300]) (at 60,000 steps so far)"
             in bullet)
+
+
+def test_update_marked_rewrites_only_a_page_that_has_its_markers(tmp_path):
+    from analysis.pages import update_marked
+    bare = tmp_path / "README.md"
+    bare.write_text("# R\n\nno markers\n")
+    assert not update_marked(bare, "<!-- a -->", "<!-- b -->", "<!-- a -->\nnew\n<!-- b -->")
+    assert bare.read_text() == "# R\n\nno markers\n"
+    assert not update_marked(tmp_path / "absent.md", "<!-- a -->", "<!-- b -->", "x") and not (tmp_path / "absent.md").exists()
+    assert not update_marked(None, "<!-- a -->", "<!-- b -->", "x")
+    bare.write_text("top\n<!-- a -->\nold\n<!-- b -->\nbottom\n")
+    assert update_marked(bare, "<!-- a -->", "<!-- b -->", "<!-- a -->\nnew\n<!-- b -->")
+    assert bare.read_text() == "top\n<!-- a -->\nnew\n<!-- b -->\nbottom\n"

@@ -26,6 +26,7 @@ import yaml
 
 from . import stats
 from .load import complete_runs, copy_record, load_runs, versions_words
+from .model_fits import internals_table, read_fits
 from .pages import markdown, replace_marked, update_marked
 
 GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "validate.yaml"
@@ -222,6 +223,7 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
     table = comparison(finals, stats.curve_areas(done), pairs, thresholds, margin)
     offset = float(spec.get("published_offset", 0))
     points = published_points(df, published, float(spec.get("published_window", 2500)), offset)
+    internals = internals_table(read_fits(results, profile), df) if published else pd.DataFrame()
     states = df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
     if figures_dir is not None and not df.empty:
         pair_figures(df if published else done, figures_dir, pairs, thresholds, profile, published)
@@ -249,6 +251,13 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
             "published counter read as leaving out the authors' initial exploration steps, which ours counts; "
             "the verdict is `where`)" if offset else "") + ":", "",
            markdown(points, 0) if not points.empty else "(no run yet)", ""] if published else []),
+        *(["What the model-based runs' models and rollouts did, per 10k env steps (every run, finished or "
+           "not; each fit's row of the run's model_fits.csv, and its evaluations in the same steps): the "
+           "elites' mean holdout MSE at each fit, the rollout lengths of the task's schedule, the share of "
+           "rollouts the termination rule let run their full length, the imagined transitions a fit added, "
+           "the model buffer after the window's last fit, and from eval.csv the return, q_bias and the "
+           "model's one-step state error on evaluation episodes (states it was not trained on):", "",
+           markdown(internals), ""] if not internals.empty else []),
         f"Runs found: {', '.join(f'{n} {s}' for s, n in sorted(states.items())) or 'none'}.", "",
         "Per algorithm (complete runs):", "", markdown(stats.summary_table(finals), 1) if not finals.empty else "(none)", "",
         end])

@@ -688,3 +688,38 @@ def test_update_marked_rewrites_only_a_page_that_has_its_markers(tmp_path):
     bare.write_text("top\n<!-- a -->\nold\n<!-- b -->\nbottom\n")
     assert update_marked(bare, "<!-- a -->", "<!-- b -->", "<!-- a -->\nnew\n<!-- b -->")
     assert bare.read_text() == "top\n<!-- a -->\nnew\n<!-- b -->\nbottom\n"
+
+
+def test_model_internals_per_window_from_a_runs_fits_and_evaluations(tmp_path):
+    """docs/VALIDATION.md's look inside mbpo-ref: each 10k window's fits (holdout MSE, rollout
+    lengths, the share of rollouts the termination rule let run, the buffer) beside the same steps'
+    evaluations, hand-computed; the columns are the writer's, and a wrong header is named."""
+    from analysis import model_fits
+    from baselines.mbpo import MBPO
+    assert model_fits.COLUMNS == MBPO.FIT_COLUMNS
+    steps = list(range(1000, 21000, 1000))
+    write_run(tmp_path, "mbpo-ref", "Hopper-v5", 0, steps, [float(s) / 10 for s in steps],
+              profile="validate-100k", done=False)
+    run = tmp_path / "validate-100k" / "mbpo-ref" / "Hopper-v5" / "seed_0"
+    fits = pd.DataFrame({"step": [5250, 10000, 15000, 20000], "epoch": [0, 5, 10, 15],
+                         "real_rows": [5251, 10001, 15001, 20001], "holdout_rows": [1050, 2000, 3000, 4000],
+                         "epochs": [10, 10, 10, 10], "updates": [100, 100, 100, 100],
+                         "elite_holdout_mse": [0.03, 0.01, 0.004, 0.002], "rollout_length": [1, 1, 1, 2],
+                         "rollouts": [1000, 1000, 1000, 1000], "model_steps": [1000, 1000, 1000, 1900],
+                         "alive_at_end": [1000, 900, 800, 900], "model_buffer": [1000, 2000, 3000, 5000],
+                         "model_buffer_capacity": [9000] * 4})
+    fits.to_csv(run / "model_fits.csv", index=False)
+    got = model_fits.internals_table(model_fits.read_fits(tmp_path, "validate-100k"),
+                                     load_runs(tmp_path, "validate-100k"))
+    assert got["steps"].tolist() == ["0k-10k", "10k-20k"]
+    assert got["fits"].tolist() == [2, 2]
+    assert got["elite holdout MSE"].tolist() == ["0.0200", "0.0030"]
+    assert got["rollout length"].tolist() == ["1", "1-2"]
+    assert got["rollouts run to the end"].tolist() == ["95.0%", "85.0%"]
+    assert got["imagined steps a fit"].tolist() == ["1,000", "1,450"]
+    assert got["model buffer"].tolist() == ["2,000", "5,000"]
+    # evaluations at steps 1k-10k (return step / 10: mean 550) and 11k-20k (mean 1,550)
+    assert got["return"].tolist() == ["550", "1,550"]
+    fits.rename(columns={"alive_at_end": "alive"}).to_csv(run / "model_fits.csv", index=False)
+    with pytest.raises(ValueError, match="model_fits.csv's"):
+        model_fits.read_fits(tmp_path, "validate-100k")

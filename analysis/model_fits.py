@@ -41,10 +41,13 @@ def internals_table(fits: pd.DataFrame, evals: pd.DataFrame, window: int = 10_00
     holdout MSE, the rollout lengths, the share of rollouts the termination rule let run to their
     end, imagined steps per fit, the model buffer at the window's last fit; and from eval.csv over
     the same window the mean return, q_bias and the model's one-step state error on evaluation
-    episodes. `evals` is load_runs' frame."""
+    episodes. `evals` is load_runs' frame; a fit after the run's last evaluation is left out."""
     rows = []
     for (algo, env, seed), run in fits.groupby(["algo", "env", "seed"], sort=True):
         ev = evals[(evals["algo"] == algo) & (evals["env"] == env) & (evals["seed"] == seed)]
+        # rows past the last evaluation come from a go that a resume discarded (rewritten as the
+        # run passes their steps again), or from steps not yet evaluated
+        run = run[run["step"] <= (ev["step"].max() if len(ev) else -1)]
         for start, part in run.groupby((run["step"] - 1) // window * window, sort=True):
             near = ev[(ev["step"] > start) & (ev["step"] <= start + window)]
             lengths = sorted(part["rollout_length"].unique())

@@ -701,13 +701,14 @@ def test_model_internals_per_window_from_a_runs_fits_and_evaluations(tmp_path):
     write_run(tmp_path, "mbpo-ref", "Hopper-v5", 0, steps, [float(s) / 10 for s in steps],
               profile="validate-100k", done=False)
     run = tmp_path / "validate-100k" / "mbpo-ref" / "Hopper-v5" / "seed_0"
-    fits = pd.DataFrame({"step": [5250, 10000, 15000, 20000], "epoch": [0, 5, 10, 15],
-                         "real_rows": [5251, 10001, 15001, 20001], "holdout_rows": [1050, 2000, 3000, 4000],
-                         "epochs": [10, 10, 10, 10], "updates": [100, 100, 100, 100],
-                         "elite_holdout_mse": [0.03, 0.01, 0.004, 0.002], "rollout_length": [1, 1, 1, 2],
-                         "rollouts": [1000, 1000, 1000, 1000], "model_steps": [1000, 1000, 1000, 1900],
-                         "alive_at_end": [1000, 900, 800, 900], "model_buffer": [1000, 2000, 3000, 5000],
-                         "model_buffer_capacity": [9000] * 4})
+    # the last row, past the last evaluation (20k), is a discarded go's: left out
+    fits = pd.DataFrame({"step": [5250, 10000, 15000, 20000, 20250], "epoch": [0, 5, 10, 15, 15],
+                         "real_rows": [5251, 10001, 15001, 20001, 20251], "holdout_rows": [1050, 2000, 3000, 4000, 4050],
+                         "epochs": [10] * 5, "updates": [100] * 5,
+                         "elite_holdout_mse": [0.03, 0.01, 0.004, 0.002, 9.0], "rollout_length": [1, 1, 1, 2, 7],
+                         "rollouts": [1000] * 5, "model_steps": [1000, 1000, 1000, 1900, 7000],
+                         "alive_at_end": [1000, 900, 800, 900, 0], "model_buffer": [1000, 2000, 3000, 5000, 7000],
+                         "model_buffer_capacity": [9000] * 5})
     fits.to_csv(run / "model_fits.csv", index=False)
     got = model_fits.internals_table(model_fits.read_fits(tmp_path, "validate-100k"),
                                      load_runs(tmp_path, "validate-100k"))

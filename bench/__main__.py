@@ -24,7 +24,7 @@ from mave.runlog import atomic_write
 from . import sbx_ref
 from .evaluation import measure_eval
 from .loading import measure_loading
-from .report import GOALS_END, GOALS_START, PAIRS, goals, merged, render, what_runs, write
+from .report import END, GOALS_END, GOALS_START, PAIRS, START, goals, merged, render, what_runs, write
 from .throughput import measure
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -103,8 +103,7 @@ def main(argv: list[str] | None = None) -> None:
                     pairs, evals, loading, controls)
     text = render(record["pairs"], record["evaluations"], args, record["loading"], skipped, record["sbx_controls"])
     print(text)
-    write(out, text)
-    write(out, goals(record["pairs"]), GOALS_START, GOALS_END)
+    write(out, (text, START, END), (goals(record["pairs"]), GOALS_START, GOALS_END))
     atomic_write(record_path, json.dumps(record, indent=1) + "\n")  # make plan reads it
 
 

@@ -84,7 +84,7 @@ def main(argv: list[str] | None = None) -> None:
             print(f"  {1e3 * fit['update_s']:.2f} ms per update", flush=True)
             record = merged(record, [fit])  # kept after every task: a stopped run loses one
             atomic_write(record_path, json.dumps(record, indent=1) + "\n")
-    write(record_path.with_suffix(".md"), section(record.get("mbpo_fit", [])), START, END)
+    write(record_path.with_suffix(".md"), (section(record.get("mbpo_fit", [])), START, END))
 
 
 if __name__ == "__main__":

@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> None:
             print(f"  {out['sps']:.1f} steps/s", flush=True)
             record = merged(record, measured[-1:])  # kept after every cell: a stopped run loses one
             atomic_write(record_path, json.dumps(record, indent=1) + "\n")
-    write(record_path.with_suffix(".md"), section(record.get("plan", []), args.steps, args.warmup), START, END)
+    write(record_path.with_suffix(".md"), (section(record.get("plan", []), args.steps, args.warmup), START, END))
     print(f"{len(measured)} cells measured into {record_path}")
 
 

@@ -179,8 +179,11 @@ def reference_lines(pairs: list[tuple[dict, dict]], controls: list[dict]) -> lis
     return lines
 
 
-def write(path: Path, section: str, start: str = START, end: str = END) -> None:
-    """Replace the measured section of `path` (between `start` and `end`), keeping the hand-written
-    text around it (analysis.pages.replace_marked)."""
-    from analysis.pages import replace_marked
-    replace_marked(path, start, end, section, head="# Benchmarks\n")
+def write(path: Path, *marked: tuple[str, str, str]) -> None:
+    """Put each (section, start, end) of `marked` in place of its marked part of `path`, keeping the
+    hand-written text around them, in one atomic write (analysis.pages.put_marked, write_atomic)."""
+    from analysis.pages import put_marked, write_atomic
+    text = Path(path).read_text() if Path(path).exists() else "# Benchmarks\n"
+    for section, start, end in marked:
+        text = put_marked(text, start, end, section)
+    write_atomic(path, text)

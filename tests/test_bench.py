@@ -53,11 +53,13 @@ def test_report_keeps_the_hand_written_text(tmp_path):
     # evaluation's share of training for mave: 3 s against 500 steps at 30 steps/s
     assert "| 15% |" in section
     doc = tmp_path / "BENCHMARKS.md"
-    doc.write_text(f"# Benchmarks\n\nintro\n\n{START}\nold numbers\n{END}\n\n## Profiles\nkept\n")
-    write(doc, section)
+    doc.write_text(f"# Benchmarks\n\n{GOALS_START}\nold goals\n{GOALS_END}\nintro\n\n{START}\nold numbers\n{END}\n\n"
+                   "## Profiles\nkept\n")
+    write(doc, (section, START, END), (goals(pairs), GOALS_START, GOALS_END))
     text = doc.read_text()
-    assert "old numbers" not in text and "intro" in text and "## Profiles\nkept" in text
-    assert text.count(START) == 1 and "75.0" in text
+    assert "old numbers" not in text and "old goals" not in text and "intro" in text and "## Profiles\nkept" in text
+    assert text.count(START) == 1 and "75.0" in text and text.count(GOALS_START) == 1
+    assert text.index(GOALS_END) < text.index("intro") < text.index(START)
 
 
 @pytest.mark.parametrize("args,message", [(["--steps", "300"], "must be positive and divide --warmup"),

@@ -111,10 +111,12 @@ def _exit_with_parent() -> None:
 _WATCHING = False
 
 
-def execute(job: Job, results: str, sets: list[str]) -> dict:
-    """Run one job in a worker; never raises, so one failure cannot stop the sweep."""
+def execute(job: Job, results: str, sets: list[str], sweep_pid: int | None = None) -> dict:
+    """Run one job in a worker; never raises, so one failure cannot stop the sweep. Run in the
+    sweep's own process (`sweep_pid`: one job, or a one-thread dask cluster), it keeps no watch on
+    its parent: a sweep started with nohup or setsid outlives the shell that started it."""
     global _WATCHING
-    if not _WATCHING:
+    if not _WATCHING and os.getpid() != sweep_pid:
         _exit_with_parent()
         _WATCHING = True
     from .run import run_one
@@ -182,7 +184,7 @@ def run_sweep(p: Plan, results: Path, sets: list[str], jobs: int = 1, backend: s
     progress = Progress({j.folder(results): p.configs[j].total_steps for j in todo})
     try:
         with config:
-            calls = (joblib.delayed(execute)(j, str(results), sets) for j in todo)
+            calls = (joblib.delayed(execute)(j, str(results), sets, os.getpid()) for j in todo)
             stream = joblib.Parallel(n_jobs=jobs if backend == "loky" else -1,
                                      return_as="generator_unordered")(calls)
             with StepBar(progress) as bar:  # environment steps from the runs' heartbeats, with an ETA

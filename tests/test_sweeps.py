@@ -266,3 +266,31 @@ def test_a_presets_per_task_key_wins_over_a_profiles_plain_key_and_set_over_both
     assert at("HalfCheetah-v5", own) == 5  # the profile's own per-task entry wins over the preset's
     # the real files: mbpo-ref keeps 40 on HalfCheetah-v5 under the evidence profile
     assert build_config("mbpo-ref", "HalfCheetah-v5", 0, "evidence").updates_per_step == 40
+
+
+LEFT_BY_ITS_SHELL = """
+import os, sys, time
+from pathlib import Path
+results = Path(sys.argv[1])
+if os.fork():  # the shell that started the sweep: it leaves once the sweep's run is under way
+    while not (results / "started").exists():
+        time.sleep(0.05)
+    os._exit(0)
+from sweeps import run, runner
+def run_one(*args):
+    (results / "started").touch()
+    time.sleep(2.5)
+    (results / "finished").touch()
+run.run_one = run_one
+runner.run_sweep(runner.plan("figure2", "smoke", "0", "Pendulum-v1", "sac", [], results), results, [], jobs=1)
+"""
+
+
+def test_a_one_job_sweep_outlives_the_shell_that_started_it(tmp_path):
+    """`nohup make evidence JOBS=1 &`, then the shell exits: with one job the run is in the sweep's
+    own process, which must not take its parent's exit for a dead sweep (a worker does)."""
+    subprocess.run([sys.executable, "-c", LEFT_BY_ITS_SHELL, str(tmp_path)], cwd=ROOT, timeout=60, check=True)
+    deadline = time.time() + 30
+    while time.time() < deadline and not (tmp_path / "finished").exists():
+        time.sleep(0.1)
+    assert (tmp_path / "started").exists() and (tmp_path / "finished").exists()

@@ -433,7 +433,7 @@ PLATEAU_WORDS = ("plateau: the longest span of steps over which the run's best e
 
 def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path) -> pd.DataFrame:
     """Per complete run: final and best return, the step of the best, its plateau, the k it ended at,
-    the actor's layout and the commit it was trained at (config.json)."""
+    the actor's layout and the commits it was trained at (config.json)."""
     rows = []
     for (algo, env, seed), run in df.groupby(["algo", "env", "seed"], sort=True):
         run = run.sort_values("step")
@@ -446,15 +446,27 @@ def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path) -> pd.DataFra
                      "k at the end": "" if np.isnan(one["k_end"]) else f"{one['k_end']:.2g}",
                      # runs from before the key existed built Appendix F's two nets
                      "actor": (meta.get("config") or {}).get("actor_trunk", "separate"),
-                     "commit": str(meta.get("git_commit") or "")[:7]})
+                     "commit": run_commits(meta)})
     return pd.DataFrame(rows)
 
 
+def run_commits(meta: dict) -> str:
+    """The commit a run started at, then "+" each other commit a resume ran at (config.json's
+    `resumes`), short: "ada5c83+75a3b71"."""
+    commits = [str(meta.get("git_commit") or "")[:7]]
+    for resume in meta.get("resumes") or []:
+        commit = str(resume.get("git_commit") or "")[:7]
+        if commit and commit not in commits:
+            commits.append(commit)
+    return "+".join(commits)
+
+
 def commits_words(commits: list[str], root: Path = GRID.parents[2]) -> str:
-    """Which commits the runs were trained at (one per run, "" where none was recorded: run_table's
-    column), and whether mave/ or baselines/ changed between the first and the last of them (git
-    log; "not known" without the history)."""
-    known = sorted({c for c in commits if c})
+    """Which commits the runs were trained at (one entry per run, run_commits's "a+b" where it
+    resumed at others, "" where none was recorded: run_table's column), and whether mave/ or
+    baselines/ changed between the first and the last of them (git log; "not known" without the
+    history)."""
+    known = sorted({c for run in commits for c in run.split("+") if c})
     words = f"{len(commits)} complete runs trained at {len(known)} commits"
     if "" in commits:
         words += f" ({commits.count('')} without one)"

@@ -117,6 +117,7 @@ class Trainer:
             if changed:  # config.json keeps the start's versions and CPU; the run's log says what changed
                 print(f"warning: {self.run_dir} resumes under other versions than it started "
                       f"with: {changed}", file=sys.stderr, flush=True)
+            runlog.record_resume(self.run_dir, self.t)
         else:
             runlog.write_config(self.run_dir, cfg.to_dict())
         checkpoint_due = False

@@ -131,6 +131,17 @@ def write_config(run_dir: Path, config: dict) -> None:
     atomic_write(Path(run_dir) / "config.json", json.dumps(meta, indent=2, sort_keys=True) + "\n")
 
 
+def record_resume(run_dir: Path, step: int) -> None:
+    """A resume's step and commit, added to config.json's `resumes` (the rest stays as started), so
+    a run trained over several sessions names every commit it ran at."""
+    meta = read_meta(run_dir)
+    if meta is None:
+        return
+    meta.setdefault("resumes", []).append({"step": int(step), "git_commit": git_commit(),
+                                           "at": time.strftime("%Y-%m-%d %H:%M:%S")})
+    atomic_write(Path(run_dir) / "config.json", json.dumps(meta, indent=2, sort_keys=True) + "\n")
+
+
 def versions_changed(run_dir: Path) -> str:
     """"mujoco 4.0.1 -> 4.1.0, ..." where this process's versions (or CPU) differ from those the
     run's config.json recorded at its start (a resume in a rebuilt venv), else ""."""

@@ -309,3 +309,14 @@ def test_a_planned_comparison_at_another_budget_reads_its_own_profile(tmp_path):
     short = table[(table["task"] == "HalfCheetah-v5") & table["claim"].str.startswith("1. ")
                   & ~table["claim"].str.contains("evidence-300k") & table["arms (complete runs)"].str.startswith("mave-lin - sac")]
     assert short["verdict"].tolist() == ["contradicted"]  # the 100k runs, on their own
+
+
+def test_a_resumed_runs_commits_are_all_counted(tmp_path):
+    """run_commits names the start's commit, then each other commit a resume ran at; commits_words
+    counts the distinct commits of all runs, resumes included."""
+    meta = {"git_commit": "a" * 40, "resumes": [{"step": 5000, "git_commit": "a" * 40},
+                                               {"step": 9000, "git_commit": "b" * 40}]}
+    assert claims.run_commits(meta) == "aaaaaaa+bbbbbbb"
+    assert claims.run_commits({"git_commit": "c" * 40}) == "ccccccc"
+    words = claims.commits_words(["aaaaaaa+bbbbbbb", "ccccccc", ""], root=tmp_path)
+    assert words.startswith("3 complete runs trained at 3 commits (1 without one)")

@@ -340,6 +340,22 @@ def test_a_resume_under_other_package_versions_says_so(tmp_path, monkeypatch, ca
     assert json.loads((cut / "config.json").read_text())["versions"]["mujoco"] == "0.0.1"  # kept as started
 
 
+def test_a_resume_adds_its_step_and_commit_to_config_json(tmp_path, monkeypatch):
+    """config.json's `resumes` names the step and the commit of each resume (a run trained over
+    several sessions may run at several commits); the start's keys stay as written."""
+    from mave import runlog
+    sets = ["eval_interval=100", "checkpoint_every=200"]
+    cut = cut_after_sixth_evaluation(monkeypatch, "sac", sets, tmp_path)
+    started = json.loads((cut / "config.json").read_text())
+    assert "resumes" not in started
+    monkeypatch.setattr(runlog, "git_commit", lambda: "f" * 40)
+    run_one("sac", "Hopper-v5", 0, "smoke", None, sets, tmp_path)
+    meta = json.loads((cut / "config.json").read_text())
+    [resume] = meta["resumes"]  # from the checkpoint after 400 (written at the episode's end)
+    assert 400 <= resume["step"] < 500 and resume["git_commit"] == "f" * 40
+    assert {k: v for k, v in meta.items() if k != "resumes"} == started
+
+
 def test_a_gpu_runs_checkpoint_reads_on_a_machine_without_one(tmp_path, monkeypatch):
     """load_run builds the agent and buffer where the reading machine can, the checkpoint's tensors
     mapped there: a run whose config says cuda reads on a CPU."""

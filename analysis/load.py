@@ -1,8 +1,9 @@
 """Find every eval.csv under a results folder and return one tidy DataFrame.
 
 Each run carries its identity (profile, algo, env, seed, decided by `run_identity` alone), its
-state (`complete` with DONE, `failed` with error.txt, else `running`) and what its config.json
-says of T1 and its budget, so statistics can count complete runs only (docs/DESIGN.md "Reliability").
+state (`complete` with DONE, `failed` with error.txt, else `unfinished`: in progress, or stopped
+before its end) and what its config.json says of T1 and its budget, so statistics can count
+complete runs only (docs/DESIGN.md "Reliability").
 """
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import io
 import json
 import multiprocessing
 import os
+import sys
 import warnings
 from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
@@ -142,7 +144,7 @@ def run_identity(path: Path, results: Path) -> tuple[str, str, str, int] | None:
 def run_state(folder: Path) -> str:
     if (folder / "DONE").exists():
         return "complete"
-    return "failed" if (folder / "error.txt").exists() else "running"
+    return "failed" if (folder / "error.txt").exists() else "unfinished"
 
 
 def complete_runs(df: pd.DataFrame) -> pd.DataFrame:
@@ -255,7 +257,9 @@ RECORD_FILES = ("eval.csv", "config.json", "run.log", "DONE", "model_terminals.c
 
 def copy_record(results: Path, dest: Path, profile: str, done_only: bool = False) -> int:
     """A run's record files (RECORD_FILES, never a checkpoint) for every run of the profile, into
-    dest under the same layout (docs/validation, docs/evidence); with `done_only`, finished runs only."""
+    dest under the same layout (docs/validation, docs/evidence); with `done_only`, finished runs only.
+    An unfinished run that has got less far than the record's copy of it (a run restarted from step
+    0 after its checkpoint was lost) leaves the record's copy as it is, with a warning."""
     import shutil
     n = 0
     for path in sorted((Path(results) / profile).glob("*/*/seed_*/eval.csv")):
@@ -263,9 +267,25 @@ def copy_record(results: Path, dest: Path, profile: str, done_only: bool = False
         if done_only and not (run / "DONE").exists():
             continue
         target = Path(dest) / run.relative_to(results)
+        if target.resolve() == run.resolve():
+            n += 1
+            continue
+        if not (run / "DONE").exists() and last_step(target / "eval.csv") > last_step(path):
+            print(f"warning: kept {target}: it reached step {last_step(target / 'eval.csv')}, the unfinished "
+                  f"{run} only {last_step(path)}", file=sys.stderr)
+            continue
         target.mkdir(parents=True, exist_ok=True)
         for name in RECORD_FILES:
             if (run / name).exists():
                 shutil.copy2(run / name, target / name)
         n += 1
     return n
+
+
+def last_step(path: Path) -> int:
+    """The step of an eval.csv's last row (0 for a missing or empty file)."""
+    if not path.exists():
+        return 0
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return int(float(rows[-1]["step"])) if rows else 0

@@ -274,7 +274,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--out", default="docs/VALIDATION.md")
     p.add_argument("--command", default=None)
     p.add_argument("--figures", default="paper_figures/validate")
-    p.add_argument("--record", default=None, help="copy the runs' eval.csv, config.json, DONE here")
+    p.add_argument("--record", default=None, help="copy the runs' record files here, then draw from them")
     p.add_argument("--readme", default="README.md", help="whose validation bullet to rewrite (validate-100k)")
     args = p.parse_args(argv)
     results = Path(args.results)
@@ -284,9 +284,10 @@ def main(argv: list[str] | None = None) -> None:
     if not (results / args.profile).is_dir():
         raise SystemExit(f"error: no {args.profile} runs under {results}; run make {args.profile} first")
     command = args.command or f"make {args.profile}"
-    print(write(results, Path(args.out), command, Path(args.figures), args.profile, grid, Path(args.readme)))
-    if args.record:
+    if args.record:  # the page is drawn from the record, so it shows what is committed
         print(f"copied {copy_record(results, Path(args.record), args.profile)} runs into {args.record}")
+        results = Path(args.record)
+    print(write(results, Path(args.out), command, Path(args.figures), args.profile, grid, Path(args.readme)))
 
 
 if __name__ == "__main__":

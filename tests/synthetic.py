@@ -9,7 +9,7 @@ from analysis.load import COLUMNS
 
 def write_run(results: Path, algo: str, env: str, seed: int, steps, returns, profile: str = "smoke",
               phases=None, done: bool = True, **columns) -> Path:
-    """One run's eval.csv, and its DONE unless `done` is False (a running or failed run)."""
+    """One run's eval.csv, and its DONE unless `done` is False (an unfinished or failed run)."""
     folder = Path(results) / profile / algo / env / f"seed_{seed}"
     folder.mkdir(parents=True, exist_ok=True)
     with open(folder / "eval.csv", "w", newline="") as f:

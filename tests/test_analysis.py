@@ -257,7 +257,7 @@ def test_each_run_carries_its_state_and_config(tmp_path):
     (failed.parent / "error.txt").write_text("boom")
     write_run(tmp_path, "mave-offline", "Hopper-v5", 2, [500], [1.0], done=False)
     df = load_runs(tmp_path).set_index("seed")
-    assert df.loc[0, "status"] == "complete" and df.loc[1, "status"] == "failed" and df.loc[2, "status"] == "running"
+    assert df.loc[0, "status"] == "complete" and df.loc[1, "status"] == "failed" and df.loc[2, "status"] == "unfinished"
     assert df.loc[0, "t1"] == 250 and df.loc[0, "total_steps"] == 500 and pd.isna(df.loc[2, "t1"])
 
 
@@ -341,7 +341,7 @@ def test_validation_names_the_arm_that_did_not_learn_and_counts_complete_runs_on
     found = verdicts(tmp_path)
     assert found[("Hopper-v5", "mave-lin", "sac")] == "mave-lin did not learn"
     assert found[("Hopper-v5", "sac-ref", "sb3-sac")] == "ours better"
-    assert "3 running" in (tmp_path / "VALIDATION.md").read_text()
+    assert "3 unfinished" in (tmp_path / "VALIDATION.md").read_text()
 
 
 def test_welch_interval_matches_scipys_test_and_covers_the_truth():
@@ -518,7 +518,7 @@ def test_panel_layout_flags_unfinished_runs_and_draws_no_band_from_one_seed():
     import matplotlib.pyplot as plt
     df = pd.DataFrame({"algo": "sac", "env": "Hopper-v5", "seed": [0, 0, 0, 1, 1],
                        "step": [0, 500_000, 1_000_000, 0, 500_000], "return_mean": [0.0, 5.0, 9.0, 1.0, 6.0],
-                       "status": ["complete"] * 3 + ["running"] * 2, "t1": np.nan})
+                       "status": ["complete"] * 3 + ["unfinished"] * 2, "t1": np.nan})
     fig, ax = plt.subplots()
     handles = figures.draw_panel(ax, df, "Hopper-v5", ["sac"])
     assert [(name, counts) for _, name, counts, _ in handles] == [("SAC", "2, 1 unfinished")]
@@ -724,3 +724,47 @@ def test_model_internals_per_window_from_a_runs_fits_and_evaluations(tmp_path):
     fits.rename(columns={"alive_at_end": "alive"}).to_csv(run / "model_fits.csv", index=False)
     with pytest.raises(ValueError, match="model_fits.csv's"):
         model_fits.read_fits(tmp_path, "validate-100k")
+
+
+def test_copy_record_takes_record_files_and_keeps_a_further_unfinished_copy(tmp_path, capsys):
+    """copy_record copies a run's record files and never its checkpoint; done_only leaves unfinished
+    runs out; an unfinished run that got less far than the record's copy (restarted from step 0)
+    leaves that copy alone with a warning, one that got further replaces it; the record as its own
+    source is a no-op."""
+    from analysis.load import copy_record
+    results, record = tmp_path / "results", tmp_path / "record"
+    done = write_run(results, "sac", "Hopper-v5", 0, [1000, 2000], [1.0, 2.0], profile="p").parent
+    (done / "checkpoint").mkdir()
+    (done / "checkpoint" / "state.pt").write_bytes(b"x")
+    write_run(results, "sac", "Hopper-v5", 1, [1000], [5.0], profile="p", done=False)
+    assert copy_record(results, record, "p", done_only=True) == 1
+    copied = record / "p" / "sac" / "Hopper-v5"
+    assert sorted(p.name for p in (copied / "seed_0").iterdir()) == ["DONE", "eval.csv"]
+    assert not (copied / "seed_1").exists()
+
+    write_run(record, "sac", "Hopper-v5", 1, [1000, 2000, 3000], [5.0, 6.0, 7.0], profile="p", done=False)
+    before = (copied / "seed_1" / "eval.csv").read_text()
+    assert copy_record(results, record, "p") == 1  # seed 0 copied again; seed 1 kept
+    assert (copied / "seed_1" / "eval.csv").read_text() == before
+    assert "kept" in capsys.readouterr().err
+    write_run(results, "sac", "Hopper-v5", 1, [1000, 2000, 3000, 4000], [5.0, 6.0, 7.0, 8.0], profile="p", done=False)
+    assert copy_record(results, record, "p") == 2
+    assert (copied / "seed_1" / "eval.csv").read_text() == (results / "p" / "sac" / "Hopper-v5" / "seed_1" / "eval.csv").read_text()
+    assert copy_record(record, record, "p") == 2 and (copied / "seed_0" / "DONE").exists()
+
+
+def test_validation_with_a_record_draws_the_page_from_the_record(tmp_path):
+    """With --record, the runs are copied first and the page drawn from the record (what is
+    committed): a run restarted from step 0 (its checkpoint lost) does not replace the further copy."""
+    from analysis.validation import main
+    results, record = tmp_path / "results", tmp_path / "record"
+    validation_runs(results, ("sac-ref", "sb3-sac"), [900.0, 1000.0, 1100.0], [500.0, 600.0, 700.0])
+    write_run(record, "sb3-sac", "Hopper-v5", 3, [10000, 20000, 30000], [1.0, 2.0, 3.0], profile="validate",
+              done=False)
+    write_run(results, "sb3-sac", "Hopper-v5", 3, [10000], [1.0], profile="validate", done=False)
+    write_run(record, "sb3-sac", "Hopper-v5", 4, [10000, 20000, 30000], [1.0, 2.0, 3.0], profile="validate")
+    out = tmp_path / "VALIDATION.md"
+    main(["--results", str(results), "--record", str(record), "--out", str(out), "--figures", str(tmp_path / "f")])
+    assert (record / "validate" / "sac-ref" / "Hopper-v5" / "seed_0" / "DONE").exists()
+    assert "Runs found: 7 complete, 1 unfinished." in out.read_text()  # the record's own seed 4 counted
+    assert "30000" in (record / "validate" / "sb3-sac" / "Hopper-v5" / "seed_3" / "eval.csv").read_text()

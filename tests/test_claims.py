@@ -79,7 +79,7 @@ def test_claims_table_verdicts(tmp_path):
     assert text.startswith("# head\n\n" + claims.ANSWER_BEGIN + "\n\n**Does MAVE beat SAC?**")
     assert "reading by hand" in text and text.rstrip().endswith("tail") and "\nold\n" not in text
     assert text.index(claims.END) < text.index(claims.RUNS_BEGIN) < text.index("tail")
-    assert "17 complete, 3 running" in text  # mbpo's runs counted as unfinished, not used
+    assert "17 complete, 3 unfinished" in text  # mbpo's runs counted as unfinished, not used
     assert "too few runs" in text.split("Verdicts: ")[1].split("\n")[0]
     tested = (table["test (fixes the verdict)"] != "").sum()
     assert tested >= 6 and f"{tested} rows have a test: the primary rows take" in text

@@ -264,15 +264,16 @@ def copy_record(results: Path, dest: Path, profile: str, done_only: bool = False
     n = 0
     for path in sorted((Path(results) / profile).glob("*/*/seed_*/eval.csv")):
         run = path.parent
-        if done_only and not (run / "DONE").exists():
+        done = (run / "DONE").exists()
+        if done_only and not done:
             continue
         target = Path(dest) / run.relative_to(results)
         if target.resolve() == run.resolve():
             n += 1
             continue
-        if not (run / "DONE").exists() and last_step(target / "eval.csv") > last_step(path):
-            print(f"warning: kept {target}: it reached step {last_step(target / 'eval.csv')}, the unfinished "
-                  f"{run} only {last_step(path)}", file=sys.stderr)
+        kept, got = (0 if done else last_step(target / "eval.csv")), last_step(path)
+        if kept > got:
+            print(f"warning: kept {target}: it reached step {kept}, the unfinished {run} only {got}", file=sys.stderr)
             continue
         target.mkdir(parents=True, exist_ok=True)
         for name in RECORD_FILES:
@@ -282,10 +283,17 @@ def copy_record(results: Path, dest: Path, profile: str, done_only: bool = False
     return n
 
 
+def last_row(path: Path) -> dict | None:
+    """An eval.csv's last row as read (strings), or None for a missing, unreadable or empty file."""
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+    except (OSError, UnicodeDecodeError, csv.Error):
+        return None
+    return rows[-1] if rows else None
+
+
 def last_step(path: Path) -> int:
     """The step of an eval.csv's last row (0 for a missing or empty file)."""
-    if not path.exists():
-        return 0
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return int(float(rows[-1]["step"])) if rows else 0
+    row = last_row(path)
+    return int(float(row["step"])) if row else 0

@@ -127,7 +127,10 @@ class RunLog:
 
 
 def write_config(run_dir: Path, config: dict) -> None:
-    meta = {"config": config, "versions": package_versions(), "git_commit": git_commit()}
+    write_meta(run_dir, {"config": config, "versions": package_versions(), "git_commit": git_commit()})
+
+
+def write_meta(run_dir: Path, meta: dict) -> None:
     atomic_write(Path(run_dir) / "config.json", json.dumps(meta, indent=2, sort_keys=True) + "\n")
 
 
@@ -139,7 +142,7 @@ def record_resume(run_dir: Path, step: int) -> None:
         return
     meta.setdefault("resumes", []).append({"step": int(step), "git_commit": git_commit(),
                                            "at": time.strftime("%Y-%m-%d %H:%M:%S")})
-    atomic_write(Path(run_dir) / "config.json", json.dumps(meta, indent=2, sort_keys=True) + "\n")
+    write_meta(run_dir, meta)
 
 
 def versions_changed(run_dir: Path) -> str:

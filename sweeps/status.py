@@ -5,11 +5,11 @@ with its last step), or, where a grid is named, missing.
 """
 from __future__ import annotations
 
-import csv
 import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from analysis.load import last_row
 from mave import runlog
 
 
@@ -27,11 +27,10 @@ class RunState:
 
 
 def last_row_step(folder: Path) -> tuple[int | None, float]:
+    row = last_row(folder / "eval.csv")
     try:
-        with open(folder / "eval.csv", newline="") as f:
-            rows = list(csv.DictReader(f))
-        return int(rows[-1]["step"]), float(rows[-1]["wall_time_s"] or 0)
-    except (OSError, ValueError, KeyError, IndexError):
+        return int(row["step"]), float(row["wall_time_s"] or 0)
+    except (TypeError, ValueError, KeyError):
         return None, 0.0
 
 

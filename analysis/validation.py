@@ -130,9 +130,12 @@ def published_points(df: pd.DataFrame, published: dict, window: float, offset: f
 
 def band_at(run: pd.DataFrame, point: dict, step: float, window: float) -> tuple[float, str]:
     """A run's mean return over its evaluations within +-window of `step`, and where it lies against
-    the published band of `point` (nan and "not reached" before the run gets to `step`)."""
+    the published band of `point` (nan and "not reached" until the run is past the window's end, or
+    finished past `step`: a part of the window is not the mean the rule names)."""
+    last = run["step"].max()
+    covered = last >= step + window or (last >= step and run["status"].iloc[0] == "complete")
     near = run[(run["step"] - step).abs() <= window]["return_mean"]
-    got = near.mean() if run["step"].max() >= step and len(near) else np.nan
+    got = near.mean() if covered and len(near) else np.nan
     return got, ("not reached" if np.isnan(got) else "below" if got < point["low"]
                  else "above" if got > point["high"] else "inside")
 

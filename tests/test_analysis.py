@@ -404,7 +404,8 @@ def test_a_run_against_a_published_curve_is_inside_below_above_or_not_reached(tm
                                             {"step": 75000, "mean": 3050, "low": 2500, "high": 3200},
                                             {"step": 100000, "mean": 3300, "low": 3100, "high": 3400}]}}
     got = validation.published_points(load_runs(tmp_path, "validate-100k"), published, 2500)
-    assert got["where"].tolist() == ["inside", "above", "not reached"]
+    # at 75k the run has half of the window 72.5k-77.5k: no mean is read from a part of it
+    assert got["where"].tolist() == ["inside", "not reached", "not reached"]
     assert got["ours"].iloc[0] == 2000.0 and got["last_step"].iloc[0] == 75000
     assert "ours_late" not in got
     # read on the authors' counter (5k later): 55k is still 2,000, 80k is past the run's end
@@ -415,6 +416,16 @@ def test_a_run_against_a_published_curve_is_inside_below_above_or_not_reached(tm
     # a window that straddles the jump at 60k: the mean of the evaluations at 58k-62k
     steps60 = validation.published_points(load_runs(tmp_path, "validate-100k"), published, 2500, offset=10000)
     assert steps60["ours_late"].iloc[0] == (2 * 2000.0 + 3 * 3600.0) / 5
+    write_run(tmp_path, "mbpo-ref", "Hopper-v5", 1, steps, [2000.0 if s < 60000 else 3600.0 for s in steps],
+              profile="validate-100k", done=True)  # a finished run has all of its evaluations
+    finished = validation.published_points(load_runs(tmp_path, "validate-100k"), published, 2500)
+    assert finished[finished["seed"] == 1]["where"].tolist() == ["inside", "above", "not reached"]
+    steps = list(range(1000, 79000, 1000))  # to 78k, past the window's end at 77.5k
+    write_run(tmp_path, "mbpo-ref", "Hopper-v5", 0, steps, [2000.0 if s < 60000 else 3600.0 for s in steps],
+              profile="validate-100k", done=False)
+    got = validation.published_points(load_runs(tmp_path, "validate-100k"), published, 2500)
+    got = got[got["seed"] == 0]
+    assert got["where"].tolist() == ["inside", "above", "not reached"]
 
 
 def null_verdicts(interval, draw, n=(3, 3), trials=2000, shift=0.0):

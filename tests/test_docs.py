@@ -130,3 +130,20 @@ def test_every_link_and_section_reference_resolves():
             if title and not any(h.startswith(title.rstrip(".")) for h in heads + bare):
                 broken.append(f'{page.name}: docs/{name}.md "{title}"')
     assert not broken, "\n".join(sorted(set(broken)))
+
+
+# The records this harness still adds to. The 30k validation and fidelity records were committed
+# before run logs were kept, and their logs are gone.
+RECORDS_WITH_LOGS = [ROOT / "docs" / "evidence", ROOT / "docs" / "validation" / "validate-100k"]
+
+
+def test_every_committed_run_keeps_its_files_and_no_checkpoint():
+    """A committed run holds eval.csv, config.json and run.log (and DONE once finished); no record
+    holds a checkpoint or a lock."""
+    runs = [p.parent for record in RECORDS_WITH_LOGS for p in record.rglob("eval.csv")]
+    assert len(runs) > 80
+    missing = [f"{run.relative_to(ROOT)}/{name}" for run in runs for name in ("config.json", "run.log")
+               if not (run / name).is_file()]
+    assert not missing, f"committed runs without their files: {missing[:5]}"
+    left = [p for p in (ROOT / "docs").rglob("*") if p.name in ("checkpoint", ".lock", "state.pt")]
+    assert not left, f"checkpoints or locks in the record: {left[:5]}"

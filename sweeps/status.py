@@ -30,7 +30,7 @@ def last_row_step(folder: Path) -> tuple[int | None, float]:
     row = last_row(folder / "eval.csv")
     try:
         return int(row["step"]), float(row["wall_time_s"] or 0)
-    except (TypeError, ValueError, KeyError):
+    except (TypeError, ValueError, KeyError):  # TypeError: no row, or a cut-off last line (None fields)
         return None, 0.0
 
 

@@ -138,8 +138,7 @@ RECORDS_WITH_LOGS = [ROOT / "docs" / "evidence", ROOT / "docs" / "validation" / 
 
 
 def test_every_committed_run_keeps_its_files_and_no_checkpoint():
-    """A committed run holds eval.csv, config.json and run.log (and DONE once finished); no record
-    holds a checkpoint or a lock."""
+    """A committed run holds eval.csv, config.json and run.log; no record holds a checkpoint or a lock."""
     runs = [p.parent for record in RECORDS_WITH_LOGS for p in record.rglob("eval.csv")]
     assert len(runs) > 80
     missing = [f"{run.relative_to(ROOT)}/{name}" for run in runs for name in ("config.json", "run.log")

@@ -1,26 +1,41 @@
 """Speed changes leave the numbers alone: short runs give the eval.csv values recorded before them.
 
-tests/data/numbers/ holds the value columns (not wall_time_s or sps) of two short runs made by the
-code before the speed changes (the buffer's NumPy row writes and index_select gathers, the update's
-loss copies only under CUDA graphs): `sac` with its compiled update and `mave` eager, Hopper-v5,
-seed 0, small nets. A run is a pure function of its config and seed, so on the same kind of CPU the
-values must match to the last digit; MKL picks its kernels by instruction set, so on a CPU without
-AVX-512 the test is skipped rather than failed.
+tests/data/numbers/<cpu kind>/ holds the value columns (not wall_time_s or sps) of two short runs:
+`sac` with its compiled update and `mave` eager, Hopper-v5, seed 0, small nets. A run is a pure
+function of its config and seed on one kind of CPU, but the BLAS kernels, and so the last digits,
+depend on the CPU's vendor, family and instruction set: a kind is those three
+(`GenuineIntel-6-AVX512`), each kind has numbers of its own, and the test is skipped on a kind
+without them. The Intel numbers were made by the code before the speed changes (the buffer's NumPy
+row writes and index_select gathers, the update's loss copies only under CUDA graphs); the AMD ones
+by the code after them, at a commit where the Intel numbers still matched. To record a new kind at a
+commit that passes on a recorded one: `python tests/test_numbers.py --record`.
 """
 import csv
+import sys
+import tempfile
 from pathlib import Path
 
 import pytest
 
 DATA = Path(__file__).resolve().parent / "data" / "numbers"
 RUNS = {"sac": ("sac", {}), "mave-eager": ("mave", {"compile": "off"})}
+UNTIMED = ["algo", "env", "seed", "step", "phase", "return_mean", "return_std", "return_min", "return_max",
+           "length_mean", "k", "q_bias", "model_state_mse", "model_reward_mse", "critic_loss", "actor_loss",
+           "policy_std"]
 
 
-def avx512() -> bool:
-    try:
-        return " avx512f " in Path("/proc/cpuinfo").read_text().replace("\n", " ")
-    except OSError:
-        return False
+def cpu_kind(cpuinfo: str | None = None) -> str:
+    """The CPU's vendor, family and ATen's instruction set, e.g. GenuineIntel-6-AVX512."""
+    import torch
+
+    if cpuinfo is None:
+        try:
+            cpuinfo = Path("/proc/cpuinfo").read_text()
+        except OSError:
+            cpuinfo = ""
+    fields = dict(line.split(":", 1) for line in cpuinfo.splitlines() if ":" in line)
+    fields = {k.strip(): v.strip() for k, v in fields.items()}
+    return f"{fields.get('vendor_id', 'unknown')}-{fields.get('cpu family', 'unknown')}-{torch.backends.cpu.get_cpu_capability()}"
 
 
 def rows(path: Path, keys: list[str] | None = None) -> list[dict]:
@@ -29,10 +44,8 @@ def rows(path: Path, keys: list[str] | None = None) -> list[dict]:
     return [{k: row[k] for k in (keys or row)} for row in found]
 
 
-@pytest.mark.slow
-@pytest.mark.skipif(not avx512(), reason="the recorded numbers come from an AVX-512 CPU's MKL kernels")
-@pytest.mark.parametrize("name", sorted(RUNS))
-def test_short_run_gives_the_recorded_numbers(name, tmp_path):
+def short_run(name: str, folder: Path) -> list[dict]:
+    """The untimed eval.csv columns of the short run `name` trained into folder."""
     from baselines.registry import make_run
     from sweeps.spec import build_config
 
@@ -40,8 +53,44 @@ def test_short_run_gives_the_recorded_numbers(name, tmp_path):
     cfg = build_config(algo, "Hopper-v5", seed=0, profile="paper", steps=1500,
                        overrides={"warmup_steps": 500, "eval_interval": 500, "checkpoint_every": 100000,
                                   "eval_episodes": 2, "qbias_episodes": 1, "hidden": 64, "batch_size": 64, **sets})
-    make_run(cfg, tmp_path).run()
-    expected = rows(DATA / f"{name}.csv")
-    got = rows(tmp_path / "eval.csv", list(expected[0]))
+    make_run(cfg, folder).run()
+    return rows(folder / "eval.csv", UNTIMED)
+
+
+def test_cpu_kind_reads_vendor_and_family():
+    info = "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 25\nmodel\t\t: 17\nmodel name\t: AMD EPYC\n"
+    assert cpu_kind(info).startswith("AuthenticAMD-25-")
+    assert cpu_kind("").startswith("unknown-unknown-")
+
+
+def test_every_recorded_kind_holds_both_runs():
+    kinds = [d for d in DATA.iterdir() if d.is_dir()]
+    assert kinds
+    for kind in kinds:
+        assert sorted(p.stem for p in kind.glob("*.csv")) == sorted(RUNS), kind
+        assert all(list(r) == UNTIMED for r in rows(kind / "sac.csv")), kind
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not (DATA / cpu_kind()).is_dir(), reason=f"no numbers recorded for this CPU kind ({cpu_kind()})")
+@pytest.mark.parametrize("name", sorted(RUNS))
+def test_short_run_gives_the_recorded_numbers(name, tmp_path):
+    expected = rows(DATA / cpu_kind() / f"{name}.csv")
+    got = short_run(name, tmp_path)
     assert len(got) == 3 and got[-1]["critic_loss"]  # it trained
     assert got == expected
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    out = DATA / cpu_kind()
+    if out.exists():
+        sys.exit(f"error: {out} exists; numbers of a kind are recorded once")
+    found = {name: short_run(name, Path(tempfile.mkdtemp())) for name in sorted(RUNS)}
+    out.mkdir(parents=True)
+    for name, got in found.items():
+        with open(out / f"{name}.csv", "w", newline="") as f:
+            writer = csv.DictWriter(f, UNTIMED, lineterminator="\n")
+            writer.writeheader()
+            writer.writerows(got)
+    print(f"recorded {out}")

@@ -479,8 +479,9 @@ def commits_words(commits: list[str], root: Path = GRID.parents[2]) -> str:
         words += (f", from {first[:7]} to {last[:7]}; {len(touched)} commits between them change mave/ or "
                   "baselines/. tests/test_numbers.py checks that short runs of sac (compiled) and mave (eager) "
                   "on Hopper-v5 still give the values recorded before the speed changes, on each kind of CPU "
-                  "with numbers of its own (vendor, family and instruction set; skipped on others): it guards changes meant to leave numbers alone, not a change of an "
-                  "algorithm's reading, which the runs' config.json would show")
+                  "with numbers of its own (vendor, family and instruction set; skipped on others): it guards "
+                  "changes meant to leave numbers alone, not a change of an algorithm's reading, which the runs' "
+                  "config.json would show")
     except (subprocess.CalledProcessError, OSError, IndexError):
         words += "; the order of the commits is not known without the repository's history"
     return words

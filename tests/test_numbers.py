@@ -17,11 +17,11 @@ from pathlib import Path
 
 import pytest
 
+from mave.runlog import COLUMNS
+
 DATA = Path(__file__).resolve().parent / "data" / "numbers"
 RUNS = {"sac": ("sac", {}), "mave-eager": ("mave", {"compile": "off"})}
-UNTIMED = ["algo", "env", "seed", "step", "phase", "return_mean", "return_std", "return_min", "return_max",
-           "length_mean", "k", "q_bias", "model_state_mse", "model_reward_mse", "critic_loss", "actor_loss",
-           "policy_std"]
+UNTIMED = [c for c in COLUMNS if c not in ("wall_time_s", "sps")]
 
 
 def cpu_kind(cpuinfo: str | None = None) -> str:
@@ -57,6 +57,9 @@ def short_run(name: str, folder: Path) -> list[dict]:
     return rows(folder / "eval.csv", UNTIMED)
 
 
+KIND = cpu_kind()
+
+
 def test_cpu_kind_reads_vendor_and_family():
     info = "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 25\nmodel\t\t: 17\nmodel name\t: AMD EPYC\n"
     assert cpu_kind(info).startswith("AuthenticAMD-25-")
@@ -68,22 +71,23 @@ def test_every_recorded_kind_holds_both_runs():
     assert kinds
     for kind in kinds:
         assert sorted(p.stem for p in kind.glob("*.csv")) == sorted(RUNS), kind
-        assert all(list(r) == UNTIMED for r in rows(kind / "sac.csv")), kind
+        assert all(list(r) == UNTIMED for name in RUNS for r in rows(kind / f"{name}.csv")), kind
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not (DATA / cpu_kind()).is_dir(), reason=f"no numbers recorded for this CPU kind ({cpu_kind()})")
+@pytest.mark.skipif(not (DATA / KIND).is_dir(), reason=f"no numbers recorded for this CPU kind ({KIND})")
 @pytest.mark.parametrize("name", sorted(RUNS))
 def test_short_run_gives_the_recorded_numbers(name, tmp_path):
-    expected = rows(DATA / cpu_kind() / f"{name}.csv")
+    expected = rows(DATA / KIND / f"{name}.csv")
     got = short_run(name, tmp_path)
     assert len(got) == 3 and got[-1]["critic_loss"]  # it trained
     assert got == expected
 
 
-if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    out = DATA / cpu_kind()
+if __name__ == "__main__":
+    out = DATA / KIND
+    if sys.argv[1:] != ["--record"]:
+        sys.exit("usage: python tests/test_numbers.py --record")
     if out.exists():
         sys.exit(f"error: {out} exists; numbers of a kind are recorded once")
     found = {name: short_run(name, Path(tempfile.mkdtemp())) for name in sorted(RUNS)}

@@ -64,23 +64,45 @@ def record_by_step(path: Path, columns: list[str], rows: list[dict]) -> None:
     write_table(path, columns, kept + rows)  # kept rows are strings already: format_cell keeps them
 
 
-def cpu_words() -> str:
+def cpu_fields(cpuinfo: str | None = None) -> dict[str, str]:
+    """The first processor's fields of /proc/cpuinfo (or of `cpuinfo`), {} where there is none."""
+    if cpuinfo is None:
+        cpuinfo = ""
+        with contextlib.suppress(OSError):
+            cpuinfo = Path("/proc/cpuinfo").read_text()
+    fields: dict[str, str] = {}
+    for line in cpuinfo.splitlines():
+        if not line.strip():
+            break
+        key, sep, value = line.partition(":")
+        if sep:
+            fields.setdefault(key.strip(), value.strip())
+    return fields
+
+
+def cpu_words(fields: dict[str, str] | None = None) -> str:
     """"AMD EPYC (AVX2)": the CPU and the instruction set torch's kernels use, which moves a run's
     float32 digits (a run repeats exactly on one kind of CPU only)."""
     import torch
-    model = platform.processor() or platform.machine()
-    with contextlib.suppress(OSError):
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
+    fields = fields if fields is not None else cpu_fields()
+    model = fields.get("model name") or platform.processor() or platform.machine()
     return f"{model} ({torch.backends.cpu.get_cpu_capability()})"
+
+
+def cpu_kind(fields: dict[str, str] | None = None) -> str:
+    """"GenuineIntel-6-AVX512": vendor, family and ATen's instruction set, which together fix the
+    BLAS kernels and so a run's last digits: two runs of one config repeat exactly on one kind."""
+    import torch
+    fields = fields if fields is not None else cpu_fields()
+    return (f"{fields.get('vendor_id', 'unknown')}-{fields.get('cpu family', 'unknown')}-"
+            f"{torch.backends.cpu.get_cpu_capability()}")
 
 
 def package_versions() -> dict:
     """What a run's numbers depend on besides its config: python, the packages and the CPU."""
     from importlib.metadata import PackageNotFoundError, version
-    out = {"python": platform.python_version(), "cpu": cpu_words()}
+    fields = cpu_fields()
+    out = {"python": platform.python_version(), "cpu": cpu_words(fields), "cpu_kind": cpu_kind(fields)}
     for name in ("torch", "numpy", "gymnasium", "mujoco", "stable-baselines3"):
         try:
             out[name] = version(name)

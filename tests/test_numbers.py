@@ -5,10 +5,11 @@ tests/data/numbers/<cpu kind>/ holds the value columns (not wall_time_s or sps) 
 function of its config and seed on one kind of CPU, but the BLAS kernels, and so the last digits,
 depend on the CPU's vendor, family and instruction set: a kind is those three
 (`GenuineIntel-6-AVX512`), each kind has numbers of its own, and the test is skipped on a kind
-without them. The Intel numbers were made by the code before the speed changes (the buffer's NumPy
-row writes and index_select gathers, the update's loss copies only under CUDA graphs); the AMD ones
-by the code after them, at a commit where the Intel numbers still matched. To record a new kind at a
-commit that passes on a recorded one: `python tests/test_numbers.py --record`.
+without them (config.json's `versions.cpu_kind` names the kind that trained a run). The Intel
+numbers were made by the code before the speed changes (the buffer's NumPy row writes and
+index_select gathers, the update's loss copies only under CUDA graphs); each AMD kind's by the code
+after them, at a commit where the numbers of the kinds recorded before still matched. To record a
+new kind at such a commit: `python tests/test_numbers.py --record`.
 """
 import csv
 import sys
@@ -17,25 +18,11 @@ from pathlib import Path
 
 import pytest
 
-from mave.runlog import COLUMNS
+from mave.runlog import COLUMNS, cpu_fields, cpu_kind
 
 DATA = Path(__file__).resolve().parent / "data" / "numbers"
 RUNS = {"sac": ("sac", {}), "mave-eager": ("mave", {"compile": "off"})}
 UNTIMED = [c for c in COLUMNS if c not in ("wall_time_s", "sps")]
-
-
-def cpu_kind(cpuinfo: str | None = None) -> str:
-    """The CPU's vendor, family and ATen's instruction set, e.g. GenuineIntel-6-AVX512."""
-    import torch
-
-    if cpuinfo is None:
-        try:
-            cpuinfo = Path("/proc/cpuinfo").read_text()
-        except OSError:
-            cpuinfo = ""
-    fields = dict(line.split(":", 1) for line in cpuinfo.splitlines() if ":" in line)
-    fields = {k.strip(): v.strip() for k, v in fields.items()}
-    return f"{fields.get('vendor_id', 'unknown')}-{fields.get('cpu family', 'unknown')}-{torch.backends.cpu.get_cpu_capability()}"
 
 
 def rows(path: Path, keys: list[str] | None = None) -> list[dict]:
@@ -62,8 +49,10 @@ KIND = cpu_kind()
 
 def test_cpu_kind_reads_vendor_and_family():
     info = "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 25\nmodel\t\t: 17\nmodel name\t: AMD EPYC\n"
-    assert cpu_kind(info).startswith("AuthenticAMD-25-")
-    assert cpu_kind("").startswith("unknown-unknown-")
+    assert cpu_kind(cpu_fields(info)).startswith("AuthenticAMD-25-")
+    assert cpu_kind(cpu_fields("")).startswith("unknown-unknown-")
+    two = info + "\nprocessor\t: 1\nvendor_id\t: GenuineIntel\ncpu family\t: 6\n"
+    assert cpu_kind(cpu_fields(two)).startswith("AuthenticAMD-25-")  # the first processor's fields
 
 
 def test_every_recorded_kind_holds_both_runs():

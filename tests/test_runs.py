@@ -35,6 +35,7 @@ def test_mave_smoke_run_writes_the_contract(tmp_path):
     assert meta["config"]["algo"] == "mave" and meta["config"]["hidden"] == 64
     assert meta["versions"]["torch"]
     assert re.fullmatch(r".+ \((DEFAULT|AVX2|AVX512|VSX|ZVECTOR|SVE\d*)\)", meta["versions"]["cpu"])
+    assert re.fullmatch(r"[^-]+-[^-]+-(DEFAULT|AVX2|AVX512|VSX|ZVECTOR|SVE\d*)", meta["versions"]["cpu_kind"])
     # a finished run is not trained again
     mtime = (folder / "eval.csv").stat().st_mtime_ns
     run_one("mave", "Hopper-v5", 0, "smoke", None, [], tmp_path)

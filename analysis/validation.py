@@ -183,7 +183,8 @@ ABOUT = {
                 "0.1); `sac` against `sac-ref` measures what the paper's settings change, and `mave-lin` against "
                 "`sac` what MAVE adds.",
     "validate-100k": "Each pair is run at 100k steps on Hopper-v5 and HalfCheetah-v5, `sac-ref` and `sb3-sac` with "
-                     "SB3's actor and rl-zoo's learning_starts of 10,000; `mbpo-ref` is held against MBPO's "
+                     "SB3's actor and rl-zoo's learning_starts of 10,000, `td3-ref` and `sb3-td3` with sfujim/TD3's "
+                     "25,000 uniformly random start steps; `mbpo-ref` is held against MBPO's "
                      "published Hopper curve.",
 }
 

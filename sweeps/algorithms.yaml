@@ -131,5 +131,6 @@ sb3-sac:
   explore_noise: 0.0
 sb3-td3:
   agent: sb3-td3
+  warmup_scale: 5       # td3-ref's 25e3 start steps: SB3 acts uniformly at random before learning_starts too
   tau_actor: 0.005
   explore_noise: 0.1

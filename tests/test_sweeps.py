@@ -63,7 +63,7 @@ def test_reference_presets_change_only_their_authors_settings():
                                       "warmup_scale": 2.0, "warmup_steps": 200}  # rl-zoo's 10k at 5k
     # each SB3 reference carries the settings of the -ref preset it checks
     assert set(diff("sb3-sac", "sac-ref")) == {"algo", "agent"}
-    assert set(diff("sb3-td3", "td3-ref")) == {"algo", "agent", "warmup_scale", "warmup_steps"}
+    assert set(diff("sb3-td3", "td3-ref")) == {"algo", "agent"}
     # a preset's per-task entries and a profile's merge: Hopper keeps the profile's T1
     hopper = build_config("mbpo-ref", "Hopper-v5", 0, "smoke")
     assert hopper.t1 == 100 and hopper.target_entropy == "-1" and hopper.updates_per_step == 20
@@ -74,6 +74,23 @@ def test_reference_presets_change_only_their_authors_settings():
             humanoid.mbpo_schedule, humanoid.mbpo_model_obs_dims) == (400, 1000, 5, "20,300,1,25", 0)
     assert humanoid.env_kwargs == {f"include_{x}_in_observation": False
                                    for x in ("cinert", "cvel", "qfrc_actuator", "cfrc_ext")}
+
+
+@pytest.mark.parametrize("grid", ["validate", "validate-100k"])
+def test_a_validation_pair_is_one_algorithm_on_every_task_of_its_grid(grid):
+    """A pair held against an outside implementation (SB3's) differs in which code trains it and
+    nothing else: the warm-up, every hyperparameter and per-task key alike, under the grid's profile."""
+    import yaml
+
+    from baselines.registry import EXTERNAL
+
+    spec = yaml.safe_load((Path(__file__).resolve().parents[1] / "sweeps" / "grids" / f"{grid}.yaml").read_text())
+    checked = [(ours, theirs) for ours, theirs in spec["pairs"] if theirs in EXTERNAL]
+    assert len(checked) == 2
+    for ours, theirs in checked:
+        for task in spec["tasks"]:
+            x, y = (build_config(a, task, 0, grid).to_dict() for a in (ours, theirs))
+            assert {k for k in x if x[k] != y[k]} == {"algo", "agent"}, (grid, ours, theirs, task)
 
 
 def test_mave_lin_presets_differ_from_mave_only_in_k_and_the_literal_ablations_survive():

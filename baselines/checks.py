@@ -23,6 +23,13 @@ def one_tau(cfg: Config) -> None:
                           f"tau_critic={cfg.tau_critic}")
 
 
+def one_lr(cfg: Config) -> None:
+    """SB3's SAC and TD3 take one learning rate for the actor and the critics."""
+    if cfg.lr_actor != cfg.lr_critic:
+        raise ConfigError(f"{cfg.agent} has one learning rate for actor and critics; got lr_actor={cfg.lr_actor}, "
+                          f"lr_critic={cfg.lr_critic}")
+
+
 def sb3_actor(cfg: Config) -> None:
     """SB3's SAC builds its actor one way: a squashed Gaussian on one shared trunk."""
     if cfg.policy != "squashed" or cfg.actor_trunk != "shared":
@@ -30,7 +37,8 @@ def sb3_actor(cfg: Config) -> None:
                           f"actor_trunk={cfg.actor_trunk}")
 
 
-RULES = {**{agent: (compiler_present,) for agent in COMPILED_UPDATE}, "sb3-td3": (one_tau,), "sb3-sac": (sb3_actor,)}
+RULES = {**{agent: (compiler_present,) for agent in COMPILED_UPDATE}, "sb3-td3": (one_tau, one_lr),
+         "sb3-sac": (sb3_actor, one_lr)}
 
 
 def check(cfg: Config) -> None:

@@ -261,10 +261,13 @@ def test_sb3_runs_with_one_seed_give_the_same_q_bias(tmp_path):
     assert rows[0] == rows[1] and all(q != "" for q in rows[0])
 
 
-def test_sb3_td3_refuses_two_taus(tmp_path):
+@pytest.mark.parametrize("algo, sets, needle", [("sb3-td3", ["tau_actor=1.0"], "one tau"),
+                                                 ("sb3-td3", ["lr_critic=0.001"], "one learning rate"),
+                                                 ("sb3-sac", ["lr_actor=0.001"], "one learning rate")])
+def test_sb3_refuses_what_it_cannot_run(algo, sets, needle, tmp_path):
     from mave.errors import ConfigError
-    with pytest.raises(ConfigError, match="one tau"):
-        run_one("sb3-td3", "Hopper-v5", 0, "smoke", None, ["tau_actor=1.0"], tmp_path)
+    with pytest.raises(ConfigError, match=needle):
+        run_one(algo, "Hopper-v5", 0, "smoke", None, sets, tmp_path)
     assert not any(tmp_path.iterdir())
 
 

@@ -7,6 +7,8 @@ curve, the difference of each between the two arms with Welch's 95% t interval (
 and a verdict (`verdict`):
 - "did not learn": every run of both arms ends below the task's threshold ("<arm> did not learn":
   every run of that arm does, and not of the other);
+- "not one algorithm" (a grid with `one_algorithm: true`): the two arms' runs recorded other settings
+  in config.json than the code that trains them (`differs_in` names them), so nothing is judged;
 - "too few runs": an arm has fewer than MIN_RUNS_PAIR runs; "no spread": no interval to judge by;
 - "equivalent" (a grid with a margin): the 90% Welch interval lies inside +-margin x the reference
   arm's mean final return (two one-sided tests at 5%);
@@ -25,7 +27,7 @@ import pandas as pd
 import yaml
 
 from . import stats
-from .load import complete_runs, copy_record, load_runs, versions_words
+from .load import complete_runs, copy_record, load_runs, run_config, versions_words
 from .model_fits import internals_table, read_fits
 from .pages import markdown, replace_marked, update_marked
 
@@ -35,6 +37,9 @@ BEGIN, END = "<!-- validation:begin -->", "<!-- validation:end -->"
 
 
 MIN_RUNS_PAIR = 3  # an arm's complete runs below which a pair is not judged
+# config keys in which one algorithm's two implementations may differ: which code trains a run and
+# how the same update is executed, and the run's seed
+NOT_SETTINGS = frozenset({"algo", "agent", "seed", "compile", "device"})
 
 
 def read_grid(path: Path = GRID) -> tuple[list[tuple[str, str]], dict[str, float]]:
@@ -82,8 +87,33 @@ def verdict(x: np.ndarray, y: np.ndarray, threshold: float, ours: str, theirs: s
             else f"not shown equal with {n} runs (the measured difference is outside the margin)")
 
 
+def run_configs(results: Path, profile: str) -> dict[tuple[str, str, int], dict]:
+    """{(algo, env, seed): the config its config.json recorded} for the runs of `profile`."""
+    found = {}
+    for path in sorted((Path(results) / profile).glob("*/*/seed_*/config.json")):
+        algo, env, seed = path.parts[-4], path.parts[-3], int(path.parts[-2].removeprefix("seed_"))
+        found[(algo, env, seed)] = run_config(path.parent)
+    return found
+
+
+def settings_differ(ours: list[dict], theirs: list[dict]) -> str:
+    """"warmup_steps 25000 / 5000": each setting (NOT_SETTINGS aside) in which the two arms' runs
+    recorded other values, with each arm's values; "" where every setting agrees. A key that only
+    some runs recorded (added to the config after they ran) is compared where present."""
+    keys = sorted({k for cfg in ours + theirs for k in cfg} - NOT_SETTINGS)
+    parts = []
+    for key in keys:
+        a = sorted({repr(c[key]) for c in ours if key in c})
+        b = sorted({repr(c[key]) for c in theirs if key in c})
+        if a and b and a != b:
+            parts.append(f"{key} {','.join(a)} / {','.join(b)}")
+    return "; ".join(parts)
+
+
 def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dict,
-               margin: float | None = None) -> pd.DataFrame:
+               margin: float | None = None, configs: dict | None = None) -> pd.DataFrame:
+    """One row per task and pair. With `configs` ({(algo, env, seed): config}) the pair's runs are
+    held to one algorithm: a row whose arms recorded other settings says so and is not judged."""
     rows = []
     for env in sorted(finals["env"].unique()):
         threshold = thresholds.get(env)
@@ -95,6 +125,13 @@ def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dic
             lo, hi = stats.welch_ci(x, y)
             ax, ay = pick(areas, ours, "auc"), pick(areas, theirs, "auc")
             auc_lo, auc_hi = stats.welch_ci(ax, ay)
+            differ = ""
+            if configs is not None:
+                seeds = lambda a: finals[(finals["env"] == env) & (finals["algo"] == a)]["seed"]  # noqa: E731
+                differ = settings_differ(*([configs.get((a, env, int(sd)), {}) for sd in seeds(a)]
+                                           for a in (ours, theirs)))
+            judged = ("not one algorithm (see differs_in)" if differ
+                      else verdict(x, y, threshold, ours, theirs, margin))
             rows.append({"env": env, "ours": ours, "reference": theirs, "runs": f"{len(x)} / {len(y)}",
                          "learned": f"{int((x >= threshold).sum())} / {int((y >= threshold).sum())}",
                          "threshold": threshold, "ours_final": x.mean(), "ref_final": y.mean(),
@@ -102,7 +139,7 @@ def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dic
                          "final_ci90": "[{:.0f}, {:.0f}]".format(*stats.welch_ci(x, y, 0.90)),
                          "ours_auc": ax.mean(), "ref_auc": ay.mean(),
                          "auc_diff": ax.mean() - ay.mean(), "auc_ci": f"[{auc_lo:.0f}, {auc_hi:.0f}]",
-                         "verdict": verdict(x, y, threshold, ours, theirs, margin)})
+                         "differs_in": differ, "verdict": judged})
     return pd.DataFrame(rows)
 
 
@@ -224,7 +261,9 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
     df = load_runs(results, profile)
     done = complete_runs(df)
     finals = stats.final_returns(done)
-    table = comparison(finals, stats.curve_areas(done), pairs, thresholds, margin)
+    one_algorithm = bool(spec.get("one_algorithm"))
+    table = comparison(finals, stats.curve_areas(done), pairs, thresholds, margin,
+                       run_configs(results, profile) if one_algorithm else None)
     offset = float(spec.get("published_offset", 0))
     points = published_points(df, published, float(spec.get("published_window", 2500)), offset)
     internals = internals_table(read_fits(results, profile), df) if published else pd.DataFrame()
@@ -233,8 +272,11 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
         pair_figures(df if published else done, figures_dir, pairs, thresholds, profile, published)
     shown = ["env", "ours", "reference", "runs", "learned", "ours_final", "ref_final", "final_diff",
              "final_ci"] + (["final_ci90"] if margin is not None else []) + [
-             "ours_auc", "ref_auc", "auc_diff", "auc_ci", "verdict"]
+             "ours_auc", "ref_auc", "auc_diff", "auc_ci"] + (["differs_in"] if one_algorithm else []) + ["verdict"]
     rule = (f"Verdicts: the rule above, margin +-{margin:.0%} of the reference arm's mean final return."
+            + (" `differs_in`: the settings in which the pair's runs recorded other values in config.json than "
+               "the code that trains them (empty for one algorithm); a pair with any is not judged."
+               if one_algorithm else "")
             if margin is not None else
             "Intervals: Welch's 95% t interval of the difference of means; with 3 runs an arm it is wide, so "
             "\"not shown different\" says the runs cannot tell the two apart, not that they are alike.")

@@ -688,6 +688,32 @@ def test_validation_100k_writes_the_readme_bullet_from_its_tables_and_keeps_the_
             in bullet)
 
 
+def test_validation_100k_judges_no_pair_whose_runs_recorded_other_settings(tmp_path):
+    """A pair is one algorithm twice: where its runs' config.json differ in a setting (a warm-up),
+    the row names it and gives no verdict; the code that trains a run, its seed and compile mode may differ."""
+    import json
+
+    from analysis import validation
+    steps = list(range(1000, 101000, 1000))
+    for seed in range(5):
+        for arm, agent, warmup, final in (("td3-ref", "td3", 25000, 1000.0), ("sb3-td3", "sb3-td3", 5000, 1000.0),
+                                          ("sac-ref", "sac", 10000, 900.0), ("sb3-sac", "sb3-sac", 10000, 905.0)):
+            path = write_run(tmp_path, arm, "Hopper-v5", seed, steps, [final + seed] * len(steps),
+                             profile="validate-100k")
+            config = {"algo": arm, "agent": agent, "seed": seed, "compile": "max-autotune" if agent == "sac" else "off",
+                      "warmup_steps": warmup, "gamma": 0.99}
+            (path.parent / "config.json").write_text(json.dumps({"config": config}))
+    grid = validation.GRID.parent / "validate-100k.yaml"
+    text = validation.write(tmp_path, tmp_path / "VALIDATION.md", "make validate-100k", None, "validate-100k", grid,
+                            tmp_path / "README.md")
+    row = lambda ours: next(line.split("|") for line in text.splitlines()  # noqa: E731
+                            if line.startswith(f"| Hopper-v5 | {ours} |"))
+    assert row("td3-ref")[-3].strip() == "warmup_steps 25000 / 5000"
+    assert row("td3-ref")[-2].strip() == "not one algorithm (see differs_in)"
+    assert row("sac-ref")[-3].strip() == "" and row("sac-ref")[-2].strip().startswith("equivalent")
+    assert validation.settings_differ([{"a": 1, "new": 2}], [{"a": 1}]) == ""  # a key one side lacks: not compared
+
+
 def test_update_marked_rewrites_only_a_page_that_has_its_markers(tmp_path):
     from analysis.pages import update_marked
     bare = tmp_path / "README.md"

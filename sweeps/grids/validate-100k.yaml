@@ -9,6 +9,9 @@ seeds_of:
 pairs:
   - [sac-ref, sb3-sac]   # SB3's SAC actor and rl-zoo's settings, both
   - [td3-ref, sb3-td3]   # our TD3 against SB3's, target actor tau 0.005, noise 0.1
+# every pair is one algorithm twice: a pair whose runs recorded other settings than the code that
+# trains them (config.json, analysis/validation.py NOT_SETTINGS aside) is named and not judged
+one_algorithm: true
 # an equivalence margin: +-20% of the reference arm's mean final return
 margin: 0.2
 # MBPO's Hopper curve (Janner et al. 2019, Figure 2; the authors' data as plotted in

@@ -320,3 +320,22 @@ def test_a_resumed_runs_commits_are_all_counted(tmp_path):
     assert claims.run_commits({"git_commit": "c" * 40}) == "ccccccc"
     words = claims.commits_words(["aaaaaaa+bbbbbbb", "ccccccc", ""], root=tmp_path)
     assert words.startswith("3 complete runs trained at 3 commits (1 without one)")
+
+
+def test_each_arm_of_the_committed_records_ran_with_one_set_of_settings():
+    """Runs of one arm (algorithm, task) differ in their seed only: every setting that all of them
+    recorded in config.json has one value (a key added to the config later is absent from the
+    older runs, and those ran with its default). Keeps a preset changed mid-record out of a row."""
+    from analysis.load import run_config
+
+    checked = 0
+    for record in (ROOT / "docs" / "evidence" / "evidence", ROOT / "docs" / "validation" / "validate-100k"):
+        arms: dict[tuple[str, str], list[dict]] = {}
+        for path in sorted(record.glob("*/*/seed_*/config.json")):
+            arms.setdefault((path.parts[-4], path.parts[-3]), []).append(run_config(path.parent))
+        for arm, configs in arms.items():
+            shared = set.intersection(*(set(c) for c in configs)) - {"seed", "compile", "device"}
+            split = {k: sorted({json.dumps(c[k], sort_keys=True) for c in configs}) for k in shared}
+            assert all(len(v) == 1 for v in split.values()), (arm, {k: v for k, v in split.items() if len(v) > 1})
+            checked += len(configs)
+    assert checked >= 100

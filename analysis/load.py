@@ -165,6 +165,31 @@ def run_config(folder: Path) -> dict:
     return (run_meta(folder) or {}).get("config") or {}
 
 
+def run_configs(results: Path, profile: str) -> dict[tuple[str, str, int], dict]:
+    """{(algo, env, seed): the config its config.json recorded} for the runs of `profile`."""
+    found = {}
+    for path in sorted((Path(results) / profile).glob("*/*/seed_*/config.json")):
+        algo, env, seed = path.parts[-4], path.parts[-3], int(path.parts[-2].removeprefix("seed_"))
+        found[(algo, env, seed)] = run_config(path.parent)
+    return found
+
+
+# config keys in which runs of one algorithm may differ: which code trains a run, how the same
+# update is executed, and the run's seed
+NOT_SETTINGS = frozenset({"algo", "agent", "seed", "compile", "device"})
+
+
+def recorded_settings(configs: list[dict]) -> dict[str, set[str]]:
+    """{setting: the values (as JSON) the runs recorded}, NOT_SETTINGS aside; a key that only some
+    runs recorded (added to the config after the others ran) has the values of those that did."""
+    values: dict[str, set[str]] = {}
+    for cfg in configs:
+        for key, value in cfg.items():
+            if key not in NOT_SETTINGS:
+                values.setdefault(key, set()).add(json.dumps(value, sort_keys=True))
+    return values
+
+
 def version_counts(results: Path) -> dict[str, dict[str, int]]:
     """Per package (and "cpu"), how many runs' config.json recorded each version (runlog.write_config):
     those of the machine that trained each run, which a record trained over several sessions may

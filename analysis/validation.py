@@ -27,7 +27,7 @@ import pandas as pd
 import yaml
 
 from . import stats
-from .load import complete_runs, copy_record, load_runs, run_config, versions_words
+from .load import complete_runs, copy_record, load_runs, recorded_settings, run_configs, versions_words
 from .model_fits import internals_table, read_fits
 from .pages import markdown, replace_marked, update_marked
 
@@ -37,9 +37,6 @@ BEGIN, END = "<!-- validation:begin -->", "<!-- validation:end -->"
 
 
 MIN_RUNS_PAIR = 3  # an arm's complete runs below which a pair is not judged
-# config keys in which one algorithm's two implementations may differ: which code trains a run and
-# how the same update is executed, and the run's seed
-NOT_SETTINGS = frozenset({"algo", "agent", "seed", "compile", "device"})
 
 
 def read_grid(path: Path = GRID) -> tuple[list[tuple[str, str]], dict[str, float]]:
@@ -87,27 +84,13 @@ def verdict(x: np.ndarray, y: np.ndarray, threshold: float, ours: str, theirs: s
             else f"not shown equal with {n} runs (the measured difference is outside the margin)")
 
 
-def run_configs(results: Path, profile: str) -> dict[tuple[str, str, int], dict]:
-    """{(algo, env, seed): the config its config.json recorded} for the runs of `profile`."""
-    found = {}
-    for path in sorted((Path(results) / profile).glob("*/*/seed_*/config.json")):
-        algo, env, seed = path.parts[-4], path.parts[-3], int(path.parts[-2].removeprefix("seed_"))
-        found[(algo, env, seed)] = run_config(path.parent)
-    return found
-
-
 def settings_differ(ours: list[dict], theirs: list[dict]) -> str:
-    """"warmup_steps 25000 / 5000": each setting (NOT_SETTINGS aside) in which the two arms' runs
+    """"warmup_steps 25000 / 5000": each setting (load.NOT_SETTINGS aside) in which the two arms' runs
     recorded other values, with each arm's values; "" where every setting agrees. A key that only
     some runs recorded (added to the config after they ran) is compared where present."""
-    keys = sorted({k for cfg in ours + theirs for k in cfg} - NOT_SETTINGS)
-    parts = []
-    for key in keys:
-        a = sorted({repr(c[key]) for c in ours if key in c})
-        b = sorted({repr(c[key]) for c in theirs if key in c})
-        if a and b and a != b:
-            parts.append(f"{key} {','.join(a)} / {','.join(b)}")
-    return "; ".join(parts)
+    a, b = recorded_settings(ours), recorded_settings(theirs)
+    return "; ".join(f"{key} {','.join(sorted(a[key]))} / {','.join(sorted(b[key]))}"
+                     for key in sorted(a.keys() & b.keys()) if a[key] != b[key])
 
 
 def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dict,
@@ -125,11 +108,8 @@ def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dic
             lo, hi = stats.welch_ci(x, y)
             ax, ay = pick(areas, ours, "auc"), pick(areas, theirs, "auc")
             auc_lo, auc_hi = stats.welch_ci(ax, ay)
-            differ = ""
-            if configs is not None:
-                seeds = lambda a: finals[(finals["env"] == env) & (finals["algo"] == a)]["seed"]  # noqa: E731
-                differ = settings_differ(*([configs.get((a, env, int(sd)), {}) for sd in seeds(a)]
-                                           for a in (ours, theirs)))
+            differ = "" if configs is None else settings_differ(
+                *([configs.get((a, env, seed), {}) for seed in pick(finals, a, "seed").astype(int)] for a in (ours, theirs)))
             judged = ("not one algorithm (see differs_in)" if differ
                       else verdict(x, y, threshold, ours, theirs, margin))
             rows.append({"env": env, "ours": ours, "reference": theirs, "runs": f"{len(x)} / {len(y)}",
@@ -274,12 +254,12 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
              "final_ci"] + (["final_ci90"] if margin is not None else []) + [
              "ours_auc", "ref_auc", "auc_diff", "auc_ci"] + (["differs_in"] if one_algorithm else []) + ["verdict"]
     rule = (f"Verdicts: the rule above, margin +-{margin:.0%} of the reference arm's mean final return."
-            + (" `differs_in`: the settings in which the pair's runs recorded other values in config.json than "
-               "the code that trains them (empty for one algorithm); a pair with any is not judged."
-               if one_algorithm else "")
             if margin is not None else
             "Intervals: Welch's 95% t interval of the difference of means; with 3 runs an arm it is wide, so "
             "\"not shown different\" says the runs cannot tell the two apart, not that they are alike.")
+    if one_algorithm:
+        rule += (" `differs_in`: the settings in which the pair's runs recorded other values in config.json than "
+                 "the code that trains them (empty for one algorithm); a pair with any is not judged.")
     begin, end = markers(profile)
     text = "\n".join([
         begin, "",

@@ -74,7 +74,7 @@ mbpo:
   agent: mbpo
 # Baselines as their authors published them (docs/REPRODUCTION.md 18); every setting and its source is in
 # docs/REPRODUCTION.md "Reference baselines". Keys not named here keep Table 1's value.
-sac-ref:             # Haarnoja et al. 2018b as softlearning and SB3 run it, with rl-zoo's MuJoCo settings
+sac-ref: &sac-ref     # Haarnoja et al. 2018b as softlearning and SB3 run it, with rl-zoo's MuJoCo settings
   agent: sac
   policy: squashed
   actor_trunk: shared   # SB3's latent_pi trunk with mu and log_std heads
@@ -83,7 +83,7 @@ sac-ref:             # Haarnoja et al. 2018b as softlearning and SB3 run it, wit
   alpha_init: 1.0
   target_entropy: auto  # -|A|
   explore_noise: 0.0    # SAC explores by its own samples only
-td3-ref:             # sfujim/TD3 main.py and TD3.py
+td3-ref: &td3-ref     # sfujim/TD3 main.py and TD3.py
   agent: td3
   warmup_scale: 5       # main.py start_timesteps=25e3 uniform random steps: 5x the profile's warm-up
   tau_actor: 0.005
@@ -119,18 +119,11 @@ mbpo-ref:            # jannerm/mbpo: examples/config/<task>/0.py, mbpo/models/co
                   mbpo_retain_epochs: 5, mbpo_rollouts_per_step: 100, mbpo_schedule: "20,300,1,25",
                   env_kwargs: {include_cinert_in_observation: false, include_cvel_in_observation: false,
                                include_qfrc_actuator_in_observation: false, include_cfrc_ext_in_observation: false}}
-# Stable-Baselines3's own implementations, with the settings of the -ref preset they check
+# Stable-Baselines3's own implementations: the -ref preset they check, with another agent (YAML
+# merge keys), so a pair cannot drift apart (tests/test_sweeps.py holds them to it on every task)
 sb3-sac:
+  <<: *sac-ref
   agent: sb3-sac
-  policy: squashed
-  actor_trunk: shared
-  warmup_scale: 2
-  alpha_tuning: auto
-  alpha_init: 1.0
-  target_entropy: auto
-  explore_noise: 0.0
 sb3-td3:
+  <<: *td3-ref
   agent: sb3-td3
-  warmup_scale: 5       # td3-ref's 25e3 start steps: SB3 acts uniformly at random before learning_starts too
-  tau_actor: 0.005
-  explore_noise: 0.1

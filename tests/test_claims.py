@@ -326,16 +326,15 @@ def test_each_arm_of_the_committed_records_ran_with_one_set_of_settings():
     """Runs of one arm (algorithm, task) differ in their seed only: every setting that all of them
     recorded in config.json has one value (a key added to the config later is absent from the
     older runs, and those ran with its default). Keeps a preset changed mid-record out of a row."""
-    from analysis.load import run_config
+    from analysis.load import recorded_settings, run_configs
 
     checked = 0
-    for record in (ROOT / "docs" / "evidence" / "evidence", ROOT / "docs" / "validation" / "validate-100k"):
+    for record, profile in ((ROOT / "docs" / "evidence", "evidence"), (ROOT / "docs" / "validation", "validate-100k")):
         arms: dict[tuple[str, str], list[dict]] = {}
-        for path in sorted(record.glob("*/*/seed_*/config.json")):
-            arms.setdefault((path.parts[-4], path.parts[-3]), []).append(run_config(path.parent))
+        for (algo, env, _), config in run_configs(record, profile).items():
+            arms.setdefault((algo, env), []).append(config)
         for arm, configs in arms.items():
-            shared = set.intersection(*(set(c) for c in configs)) - {"seed", "compile", "device"}
-            split = {k: sorted({json.dumps(c[k], sort_keys=True) for c in configs}) for k in shared}
-            assert all(len(v) == 1 for v in split.values()), (arm, {k: v for k, v in split.items() if len(v) > 1})
+            split = {k: v for k, v in recorded_settings(configs).items() if len(v) > 1}
+            assert not split, (arm, split)
             checked += len(configs)
     assert checked >= 100

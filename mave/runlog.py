@@ -80,22 +80,25 @@ def cpu_fields(cpuinfo: str | None = None) -> dict[str, str]:
     return fields
 
 
+def instruction_set() -> str:
+    """"AVX2", "AVX512": the instruction set ATen's CPU kernels dispatch to on this machine."""
+    import torch
+    return torch.backends.cpu.get_cpu_capability()
+
+
 def cpu_words(fields: dict[str, str] | None = None) -> str:
     """"AMD EPYC (AVX2)": the CPU and the instruction set torch's kernels use, which moves a run's
     float32 digits (a run repeats exactly on one kind of CPU only)."""
-    import torch
     fields = fields if fields is not None else cpu_fields()
     model = fields.get("model name") or platform.processor() or platform.machine()
-    return f"{model} ({torch.backends.cpu.get_cpu_capability()})"
+    return f"{model} ({instruction_set()})"
 
 
 def cpu_kind(fields: dict[str, str] | None = None) -> str:
     """"GenuineIntel-6-AVX512": vendor, family and ATen's instruction set, which together fix the
     BLAS kernels and so a run's last digits: two runs of one config repeat exactly on one kind."""
-    import torch
     fields = fields if fields is not None else cpu_fields()
-    return (f"{fields.get('vendor_id', 'unknown')}-{fields.get('cpu family', 'unknown')}-"
-            f"{torch.backends.cpu.get_cpu_capability()}")
+    return f"{fields.get('vendor_id', 'unknown')}-{fields.get('cpu family', 'unknown')}-{instruction_set()}"
 
 
 def package_versions() -> dict:

@@ -93,6 +93,11 @@ def settings_differ(ours: list[dict], theirs: list[dict]) -> str:
                      for key in sorted(a.keys() & b.keys()) if a[key] != b[key])
 
 
+def arm_configs(configs: dict, algo: str, env: str, seeds) -> list[dict]:
+    """The recorded configs of an arm's runs ({} for a run without config.json)."""
+    return [configs.get((algo, env, int(seed)), {}) for seed in seeds]
+
+
 def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dict,
                margin: float | None = None, configs: dict | None = None) -> pd.DataFrame:
     """One row per task and pair. With `configs` ({(algo, env, seed): config}) the pair's runs are
@@ -109,7 +114,7 @@ def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dic
             ax, ay = pick(areas, ours, "auc"), pick(areas, theirs, "auc")
             auc_lo, auc_hi = stats.welch_ci(ax, ay)
             differ = "" if configs is None else settings_differ(
-                *([configs.get((a, env, seed), {}) for seed in pick(finals, a, "seed").astype(int)] for a in (ours, theirs)))
+                *(arm_configs(configs, a, env, pick(finals, a, "seed")) for a in (ours, theirs)))
             judged = ("not one algorithm (see differs_in)" if differ
                       else verdict(x, y, threshold, ours, theirs, margin))
             rows.append({"env": env, "ours": ours, "reference": theirs, "runs": f"{len(x)} / {len(y)}",

@@ -77,11 +77,12 @@ def verdict(x: np.ndarray, y: np.ndarray, threshold: float, ours: str, theirs: s
         return "ours worse"
     if lo > 0:
         return "ours better"
+    runs = f"{n} runs" if len(x) == len(y) else f"{len(x)} and {len(y)} runs"
     if margin is None:
-        return f"not shown different with {n} runs"
+        return f"not shown different with {runs}"
     need = runs_needed(x, y, margin * abs(y.mean()))
-    return (f"not shown equal with {n} runs (about {need} an arm needed)" if need
-            else f"not shown equal with {n} runs (the measured difference is outside the margin)")
+    return (f"not shown equal with {runs} (about {need} an arm needed)" if need
+            else f"not shown equal with {runs} (the measured difference is outside the margin)")
 
 
 def settings_differ(ours: list[dict], theirs: list[dict]) -> str:

@@ -392,6 +392,8 @@ def test_equivalence_rule_can_say_equivalent_different_and_how_many_runs():
     assert half(need) < 200 <= half(need - 1)
     far = np.array([1300.0, 1350.0, 1150.0, 1450.0, 950.0])  # measured difference (240) beyond the margin
     assert validation.runs_needed(far, ref, 200.0) is None
+    # arms of unequal size name both counts
+    assert validation.verdict(wide[:4], ref, 300.0, "a", "b", 0.2).startswith("not shown equal with 4 and 5 runs")
 
 
 def test_a_run_against_a_published_curve_is_inside_below_above_or_not_reached(tmp_path):

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from sweeps.seeds import arm_seeds, parse_seeds, seeds_of  # the grid file's spelling of seeds (torch-free)
+from sweeps.seeds import parse_seeds, planned_runs  # the grid file's spelling of seeds (torch-free)
 
 from . import forces, stats
 from .load import complete_runs, load_runs, run_meta, versions_words
@@ -325,13 +325,6 @@ def read_plan(path: Path = GRID) -> dict:
     grid = yaml.safe_load(Path(path).read_text()) or {}
     return {"primary": grid.get("primary") or {"level": 0.05, "comparisons": []},
             "secondary": grid.get("secondary") or [], "planned": planned_runs(grid)}
-
-
-def planned_runs(grid: dict) -> dict[tuple[str, str], int]:
-    """(arm, task) -> the runs the grid plans for it: its `seeds_of`, else the grid's seeds."""
-    narrowed, every = seeds_of(grid), parse_seeds(str(grid.get("seeds", "0")))
-    return {(algo, env): len(arm_seeds(narrowed, algo, env, every))
-            for algo in grid.get("algos", []) for env in grid.get("tasks", [])}
 
 
 def elsewhere(planned: dict) -> bool:

@@ -26,6 +26,8 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from sweeps.seeds import planned_runs  # the grid file's spelling of seeds (torch-free)
+
 from . import stats
 from .load import complete_runs, copy_record, load_runs, recorded_settings, run_configs, versions_words
 from .model_fits import internals_table, read_fits
@@ -100,9 +102,12 @@ def arm_configs(configs: dict, algo: str, env: str, seeds) -> list[dict]:
 
 
 def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dict,
-               margin: float | None = None, configs: dict | None = None) -> pd.DataFrame:
+               margin: float | None = None, configs: dict | None = None,
+               planned: dict | None = None) -> pd.DataFrame:
     """One row per task and pair. With `configs` ({(algo, env, seed): config}) the pair's runs are
-    held to one algorithm: a row whose arms recorded other settings says so and is not judged."""
+    held to one algorithm: a row whose arms recorded other settings says so and is not judged. With
+    `planned` ({(algo, env): runs}) a verdict read before both arms have their planned runs says
+    it is interim."""
     rows = []
     for env in sorted(finals["env"].unique()):
         threshold = thresholds.get(env)
@@ -118,6 +123,10 @@ def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dic
                 *(arm_configs(configs, a, env, pick(finals, a, "seed")) for a in (ours, theirs)))
             judged = ("not one algorithm (see differs_in)" if differ
                       else verdict(x, y, threshold, ours, theirs, margin))
+            want = min((planned or {}).get((a, env), 0) for a in (ours, theirs))
+            if not differ and min(len(x), len(y)) < want and not judged.startswith("too few runs"):
+                # the rule is fixed at the planned runs; read before them a verdict is provisional
+                judged += f" (interim: {min(len(x), len(y))} of {want} planned runs an arm)"
             rows.append({"env": env, "ours": ours, "reference": theirs, "runs": f"{len(x)} / {len(y)}",
                          "learned": f"{int((x >= threshold).sum())} / {int((y >= threshold).sum())}",
                          "threshold": threshold, "ours_final": x.mean(), "ref_final": y.mean(),
@@ -249,7 +258,7 @@ def write(results: Path, out: Path, command: str, figures_dir: Path | None = Non
     finals = stats.final_returns(done)
     one_algorithm = bool(spec.get("one_algorithm"))
     table = comparison(finals, stats.curve_areas(done), pairs, thresholds, margin,
-                       run_configs(results, profile) if one_algorithm else None)
+                       run_configs(results, profile) if one_algorithm else None, planned_runs(spec))
     offset = float(spec.get("published_offset", 0))
     points = published_points(df, published, float(spec.get("published_window", 2500)), offset)
     internals = internals_table(read_fits(results, profile), df) if published else pd.DataFrame()

@@ -1,4 +1,4 @@
-"""SEEDS=0-9, 0,3,5 or 2, and a grid's per-arm seeds (`seeds_of`)."""
+"""SEEDS=0-9, 0,3,5 or 2, and a grid's per-arm seeds (`seeds_of`) and planned runs."""
 from __future__ import annotations
 
 from mave.errors import ConfigError
@@ -39,3 +39,10 @@ def arm_seeds(narrowed: dict[str, dict[str, set[int]]], algo: str, task: str, ev
     if algo not in narrowed:
         return set(every)
     return narrowed[algo].get(task, narrowed[algo].get("*", set()))
+
+
+def planned_runs(grid: dict) -> dict[tuple[str, str], int]:
+    """(arm, task) -> the runs a grid plans for it: its `seeds_of`, else the grid's seeds."""
+    narrowed, every = seeds_of(grid), parse_seeds(str(grid.get("seeds", "0")))
+    return {(algo, env): len(arm_seeds(narrowed, algo, env, every))
+            for algo in grid.get("algos", []) for env in grid.get("tasks", [])}

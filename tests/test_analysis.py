@@ -396,6 +396,23 @@ def test_equivalence_rule_can_say_equivalent_different_and_how_many_runs():
     assert validation.verdict(wide[:4], ref, 300.0, "a", "b", 0.2).startswith("not shown equal with 4 and 5 runs")
 
 
+def test_a_pair_verdict_read_before_its_planned_runs_says_it_is_interim():
+    from analysis import validation
+    ref = [950.0, 1000.0, 1050.0, 980.0, 1020.0]
+    rows = [{"env": "Hopper-v5", "algo": a, "seed": s, "final_return": f, "auc": f / 2}
+            for a, finals in (("a", [x + 5 for x in ref]), ("b", ref)) for s, f in enumerate(finals)]
+    full = pd.DataFrame(rows)
+    short = full[~((full["algo"] == "a") & (full["seed"] == 4))]
+    planned = {("a", "Hopper-v5"): 5, ("b", "Hopper-v5"): 5}
+    judge = lambda df, plan: validation.comparison(  # noqa: E731
+        df, df, [("a", "b")], {"Hopper-v5": 300.0}, 0.2, None, plan)["verdict"].iloc[0]
+    assert judge(full, planned) == "equivalent (within +-200)"
+    assert judge(short, planned) == "equivalent (within +-200) (interim: 4 of 5 planned runs an arm)"
+    assert judge(short, None) == "equivalent (within +-200)"
+    # too few runs decide nothing, so there is nothing provisional to mark
+    assert judge(short[short["seed"] < 2], planned) == "too few runs (3 an arm needed)"
+
+
 def test_a_run_against_a_published_curve_is_inside_below_above_or_not_reached(tmp_path):
     from analysis import validation
     from analysis.load import load_runs

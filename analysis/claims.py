@@ -385,10 +385,7 @@ def primary_family(runs: pd.DataFrame, plan: dict | None) -> pd.DataFrame:
             r["what would decide it"] = (f"about {n} runs an arm if the difference and spread are as measured, "
                                          "or the paper's 1M-3M steps" if n else
                                          "over 1,000 runs an arm at the measured difference; the paper's 1M-3M steps")
-        if min(len(x), len(y)) < want:
-            # the test is fixed at the planned runs; read before them it is provisional (looking at it
-            # as runs come in and stopping once it decides would raise its error rate)
-            r["verdict"] += f" (interim: {min(len(x), len(y))} of {want} planned runs an arm)"
+        r["verdict"] += stats.interim(min(len(x), len(y)), want)
     return pd.DataFrame(rows)
 
 

@@ -92,6 +92,13 @@ def welch_p(x: np.ndarray, y: np.ndarray) -> float:
     return float(2 * student_t.sf(abs(diff) / se, df))
 
 
+def interim(runs: int, planned: int) -> str:
+    """" (interim: 4 of 5 planned runs an arm)" for a verdict read before its planned runs, else "":
+    a test is fixed at its planned runs, and one read as they come in and stopped once it decides
+    would make more errors than its level."""
+    return f" (interim: {runs} of {planned} planned runs an arm)" if runs < planned else ""
+
+
 def holm(p: list[float]) -> list[float]:
     """Holm's step-down adjusted p-values for one family (nan: a test that could not run, counted
     in the family's size and never rejected)."""

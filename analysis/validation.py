@@ -15,6 +15,7 @@ and a verdict (`verdict`):
 - "ours worse" / "ours better": the 95% interval excludes 0;
 - otherwise "not shown equal with n runs" (a margin: with the runs an arm the measured spread would
   need) or "not shown different with n runs" (no margin).
+A verdict that judges, read before both arms have the grid's planned runs, ends in "(interim: ...)".
 """
 from __future__ import annotations
 
@@ -39,6 +40,7 @@ BEGIN, END = "<!-- validation:begin -->", "<!-- validation:end -->"
 
 
 MIN_RUNS_PAIR = 3  # an arm's complete runs below which a pair is not judged
+TOO_FEW = f"too few runs ({MIN_RUNS_PAIR} an arm needed)"
 
 
 def read_grid(path: Path = GRID) -> tuple[list[tuple[str, str]], dict[str, float]]:
@@ -66,7 +68,7 @@ def verdict(x: np.ndarray, y: np.ndarray, threshold: float, ours: str, theirs: s
         return f"{theirs} did not learn"
     n = min(len(x), len(y))
     if n < MIN_RUNS_PAIR:
-        return f"too few runs ({MIN_RUNS_PAIR} an arm needed)"
+        return TOO_FEW
     lo, hi = stats.welch_ci(x, y)
     if np.isnan(lo):
         return "no spread: undecided"
@@ -123,10 +125,9 @@ def comparison(finals: pd.DataFrame, areas: pd.DataFrame, pairs, thresholds: dic
                 *(arm_configs(configs, a, env, pick(finals, a, "seed")) for a in (ours, theirs)))
             judged = ("not one algorithm (see differs_in)" if differ
                       else verdict(x, y, threshold, ours, theirs, margin))
-            want = min((planned or {}).get((a, env), 0) for a in (ours, theirs))
-            if not differ and min(len(x), len(y)) < want and not judged.startswith("too few runs"):
-                # the rule is fixed at the planned runs; read before them a verdict is provisional
-                judged += f" (interim: {min(len(x), len(y))} of {want} planned runs an arm)"
+            if not differ and judged != TOO_FEW:  # a pair that is not judged has nothing provisional
+                judged += stats.interim(min(len(x), len(y)),
+                                        min((planned or {}).get((a, env), 0) for a in (ours, theirs)))
             rows.append({"env": env, "ours": ours, "reference": theirs, "runs": f"{len(x)} / {len(y)}",
                          "learned": f"{int((x >= threshold).sum())} / {int((y >= threshold).sum())}",
                          "threshold": threshold, "ours_final": x.mean(), "ref_final": y.mean(),

@@ -132,7 +132,10 @@ def summary_line(configs: list[Config], jobs: int | None) -> str:
     rows = plan_rows(configs, recorded_rates())
     known = sum(r["core_hours"] for r in rows)
     missing = sum(len(r["unknown"]) for r in rows)
-    text = f"planned: {sum(c.total_steps for c in configs):,} env steps, {known:.1f} core-hours from make bench"
+    text = f"planned: {sum(c.total_steps for c in configs):,} env steps"
+    if missing == len(configs):  # a total of 0.0 core-hours would read as "free"
+        return text + f"; none of the {missing} runs has a bench record, so no time estimate (see make plan)"
+    text += f", {known:.1f} core-hours from make bench"
     if jobs:
         text += f" ({known / jobs:.1f} h on {jobs} cores)"
     if missing:

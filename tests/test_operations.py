@@ -138,6 +138,18 @@ def test_plan_is_steps_over_the_recorded_rate_and_refuses_without_a_record(tmp_p
     assert res.returncode == 2 and len(lines) == 1 and "no bench record" in lines[0]
 
 
+def test_a_sweeps_start_line_gives_no_total_where_no_run_has_a_rate(tmp_path, monkeypatch):
+    record = tmp_path / "bench.json"
+    record.write_text(json.dumps({"pairs": [[{"algo": "sac", "env": "Hopper-v5", "sps": 50.0},
+                                             {"algo": "sb3-sac", "env": "Hopper-v5", "sps": 40.0}]]}))
+    monkeypatch.setattr(cost, "BENCH", record)
+    p = plan("figure2", "paper", "0", "Hopper-v5,Walker2d-v5", "sac", [], tmp_path)
+    by_env = {c.env: [c] for c in p.configs.values()}
+    assert "core-hours from make bench" in cost.summary_line(by_env["Hopper-v5"], 2)
+    line = cost.summary_line(by_env["Walker2d-v5"], 2)  # a 0.0-hour total would read as free
+    assert "core-hours" not in line and "none of the 1 runs has a bench record" in line
+
+
 def test_slurm_job_script_asks_for_the_resources():
     pytest.importorskip("dask_jobqueue")
     from sweeps.cluster import slurm_cluster

@@ -413,6 +413,39 @@ def test_a_pair_verdict_read_before_its_planned_runs_says_it_is_interim():
     assert judge(short[short["seed"] < 2], planned) == "too few runs (3 an arm needed)"
 
 
+def test_the_validation_pages_account_of_mbpo_refs_first_seed_0_run_matches_both_runs_files():
+    """docs/VALIDATION.md "Which `mbpo-ref` run is shown": the first run (Intel, to 50k, in git
+    history) and the record's run agree while acting at random, part once updates begin, and lie
+    above and below the published band at 50k."""
+    import io
+    from analysis import validation
+    from analysis.load import load_runs
+    first_commit, run = "c5be7e3", "docs/validation/validate-100k/mbpo-ref/Hopper-v5/seed_0"
+    shown = subprocess.run(["git", "show", f"{first_commit}:{run}/eval.csv"], cwd=ROOT, capture_output=True,
+                           text=True)
+    if shown.returncode != 0:
+        pytest.skip("this checkout has no git history")
+    page = (ROOT / "docs" / "VALIDATION.md").read_text()
+    assert f"commit {first_commit}" in page and "Which `mbpo-ref` run is shown" in page
+    first = pd.read_csv(io.StringIO(shown.stdout)).set_index("step")["return_mean"]
+    record = load_runs(ROOT / "docs" / "validation", "validate-100k")
+    now = record[(record["algo"] == "mbpo-ref") & (record["seed"] == 0)]
+    assert first.index.max() == 50000 and now["step"].max() > 52500
+    cfg_then = json.loads(subprocess.run(["git", "show", f"{first_commit}:{run}/config.json"], cwd=ROOT,
+                                         capture_output=True, text=True, check=True).stdout)
+    cfg_now = json.loads((ROOT / run / "config.json").read_text())
+    assert "Intel" in cfg_then["versions"]["cpu"] and "AMD EPYC" in cfg_now["versions"]["cpu"]
+    assert cfg_now["config"]["warmup_steps"] == 5000
+    by_step = now.set_index("step")["return_mean"]
+    random_phase = [s for s in first.index if s <= 5000]
+    assert np.allclose(first[random_phase], by_step[random_phase], rtol=1e-6)  # "about 7 digits"
+    assert not np.isclose(first[6000], by_step[6000], rtol=1e-3)
+    grid = yaml.safe_load((ROOT / "sweeps" / "grids" / "validate-100k.yaml").read_text())
+    at_50k = next(p for p in grid["published"]["mbpo-ref"]["Hopper-v5"] if p["step"] == 50000)
+    assert (first[[48000, 49000, 50000]] > at_50k["high"]).all()
+    assert validation.band_at(now, at_50k, 50000, grid["published_window"])[1] == "below"
+
+
 def test_a_run_against_a_published_curve_is_inside_below_above_or_not_reached(tmp_path):
     from analysis import validation
     from analysis.load import load_runs

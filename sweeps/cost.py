@@ -110,6 +110,11 @@ def plan_rows(configs: list[Config], rates: dict) -> list[dict]:
     return list(rows.values())
 
 
+def totals(rows: list[dict]) -> tuple[float, int]:
+    """Core-hours of `plan_rows`' runs that have a bench rate, and how many runs have none."""
+    return sum(r["core_hours"] for r in rows), sum(len(r["unknown"]) for r in rows)
+
+
 def plan_text(configs: list[Config], jobs: int, rates: dict) -> str:
     rows = plan_rows(configs, rates)
     lines = [f"{'algorithm':<18} {'runs':>5} {'env steps':>13} {'core-hours':>11} {'no estimate':>12}"]
@@ -117,8 +122,7 @@ def plan_text(configs: list[Config], jobs: int, rates: dict) -> str:
         why = f"  ({'; '.join(sorted(set(r['unknown'])))})" if r["unknown"] else ""
         lines.append(f"{r['algo']:<18} {r['runs']:>5} {r['steps']:>13,} {r['core_hours']:>11.1f} "
                      f"{len(r['unknown']):>12}{why}")
-    known = sum(r["core_hours"] for r in rows)
-    missing = sum(len(r["unknown"]) for r in rows)
+    known, missing = totals(rows)
     total = f"total: {known:.1f} core-hours, {known / jobs:.1f} h of wall time on {jobs} cores"
     if missing:
         total += f", for the {sum(r['runs'] for r in rows) - missing} runs with a bench record; " \
@@ -129,9 +133,7 @@ def plan_text(configs: list[Config], jobs: int, rates: dict) -> str:
 
 def summary_line(configs: list[Config], jobs: int | None) -> str:
     """One line for a sweep's start: the totals of `plan_rows`."""
-    rows = plan_rows(configs, recorded_rates())
-    known = sum(r["core_hours"] for r in rows)
-    missing = sum(len(r["unknown"]) for r in rows)
+    known, missing = totals(plan_rows(configs, recorded_rates()))
     text = f"planned: {sum(c.total_steps for c in configs):,} env steps"
     if missing == len(configs):  # a total of 0.0 core-hours would read as "free"
         return text + f"; none of the {missing} runs has a bench record, so no time estimate (see make plan)"

@@ -414,7 +414,7 @@ def test_a_pair_verdict_read_before_its_planned_runs_says_it_is_interim():
 
 
 def test_the_validation_pages_account_of_mbpo_refs_first_seed_0_run_matches_both_runs_files():
-    """docs/VALIDATION.md "Which `mbpo-ref` run is shown": the first run (Intel, to 50k, in git
+    """docs/VALIDATION.md's paragraph on which mbpo-ref run is shown: the first run (Intel, to 50k, in git
     history) and the record's run agree while acting at random, part once updates begin, and lie
     above and below the published band at 50k."""
     import io

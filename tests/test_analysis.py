@@ -446,6 +446,23 @@ def test_the_validation_pages_account_of_mbpo_refs_first_seed_0_run_matches_both
     assert validation.band_at(now, at_50k, 50000, grid["published_window"])[1] == "below"
 
 
+def test_the_validation_pages_account_of_why_seed_1_goes_on_matches_the_record():
+    """docs/VALIDATION.md's paragraph on why seed 0 stops at 55k: the record's seed 0 run is unfinished at
+    55k, and seed 1 is the same settings trained from step 0."""
+    from analysis.load import load_runs
+    page = (ROOT / "docs" / "VALIDATION.md").read_text()
+    assert "Why seed 0 stops at 55k and seed 1 goes on" in page and "at 55k steps" in page
+    record = load_runs(ROOT / "docs" / "validation", "validate-100k")
+    mbpo = record[record["algo"] == "mbpo-ref"]
+    seed0, seed1 = (mbpo[mbpo["seed"] == s] for s in (0, 1))
+    assert seed0["step"].max() == 55000
+    assert seed1["step"].min() == 1000
+    run = ROOT / "docs" / "validation" / "validate-100k" / "mbpo-ref" / "Hopper-v5"
+    assert not (run / "seed_0" / "DONE").exists()
+    cfg0, cfg1 = (json.loads((run / f"seed_{s}" / "config.json").read_text())["config"] for s in (0, 1))
+    assert {k for k in cfg0 if cfg0[k] != cfg1.get(k)} == {"seed"}
+
+
 def test_a_run_against_a_published_curve_is_inside_below_above_or_not_reached(tmp_path):
     from analysis import validation
     from analysis.load import load_runs

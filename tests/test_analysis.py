@@ -413,6 +413,9 @@ def test_a_pair_verdict_read_before_its_planned_runs_says_it_is_interim():
     assert judge(short[short["seed"] < 2], planned) == "too few runs (3 an arm needed)"
 
 
+MBPO_REF_RUNS = "docs/validation/validate-100k/mbpo-ref/Hopper-v5"  # the record's mbpo-ref seeds
+
+
 def test_the_validation_pages_account_of_mbpo_refs_first_seed_0_run_matches_both_runs_files():
     """docs/VALIDATION.md's paragraph on which mbpo-ref run is shown: the first run (Intel, to 50k, in git
     history) and the record's run agree while acting at random, part once updates begin, and lie
@@ -420,7 +423,7 @@ def test_the_validation_pages_account_of_mbpo_refs_first_seed_0_run_matches_both
     import io
     from analysis import validation
     from analysis.load import load_runs
-    first_commit, run = "c5be7e3", "docs/validation/validate-100k/mbpo-ref/Hopper-v5/seed_0"
+    first_commit, run = "c5be7e3", f"{MBPO_REF_RUNS}/seed_0"
     shown = subprocess.run(["git", "show", f"{first_commit}:{run}/eval.csv"], cwd=ROOT, capture_output=True,
                            text=True)
     if shown.returncode != 0:
@@ -449,6 +452,7 @@ def test_the_validation_pages_account_of_mbpo_refs_first_seed_0_run_matches_both
 def test_the_validation_pages_account_of_why_seed_1_goes_on_matches_the_record():
     """docs/VALIDATION.md's paragraph on why seed 0 stops at 55k: the record's seed 0 run is unfinished at
     55k, and seed 1 is the same settings trained from step 0."""
+    from analysis import validation
     from analysis.load import load_runs
     page = (ROOT / "docs" / "VALIDATION.md").read_text()
     assert "Why seed 0 stops at 55k and seed 1 goes on" in page and "at 55k steps" in page
@@ -457,10 +461,10 @@ def test_the_validation_pages_account_of_why_seed_1_goes_on_matches_the_record()
     seed0, seed1 = (mbpo[mbpo["seed"] == s] for s in (0, 1))
     assert seed0["step"].max() == 55000
     assert seed1["step"].min() == 1000
-    run = ROOT / "docs" / "validation" / "validate-100k" / "mbpo-ref" / "Hopper-v5"
+    run = ROOT / MBPO_REF_RUNS
     assert not (run / "seed_0" / "DONE").exists()
     cfg0, cfg1 = (json.loads((run / f"seed_{s}" / "config.json").read_text())["config"] for s in (0, 1))
-    assert {k for k in cfg0 if cfg0[k] != cfg1.get(k)} == {"seed"}
+    assert cfg0["seed"] != cfg1["seed"] and validation.settings_differ([cfg0], [cfg1]) == ""
 
 
 def test_a_run_against_a_published_curve_is_inside_below_above_or_not_reached(tmp_path):

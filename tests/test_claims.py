@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis import claims
-from tests.synthetic import write_run
+from synthetic import write_run
 
 ROOT = Path(__file__).resolve().parent.parent
 STEPS = list(range(1000, 11000, 1000))

@@ -327,6 +327,9 @@ def read_plan(path: Path = GRID) -> dict:
             "secondary": grid.get("secondary") or [], "planned": planned_runs(grid)}
 
 
+FIXED = " (fixed before its runs)"  # marks a planned secondary row, which the primary family never takes
+
+
 def elsewhere(planned: dict) -> bool:
     """Whether a planned comparison names another profile's runs than the record's own."""
     return planned.get("profile", PROFILE) != PROFILE
@@ -347,7 +350,7 @@ def planned_row(claim: Claim, runs: pd.DataFrame, planned: dict, other: dict | N
     out = compare(claim, runs, env, a, b, +1, b=b)
     if planned.get("seeds"):
         out["arms (complete runs)"] += f", seeds {planned['seeds'][0]} / {planned['seeds'][1]}"
-    out["claim"] += " (fixed before its runs)" + (f", profile {planned['profile']}" if elsewhere(planned) else "")
+    out["claim"] += FIXED + (f", profile {planned['profile']}" if elsewhere(planned) else "")
     return out
 
 
@@ -395,7 +398,8 @@ def mark_family(table: pd.DataFrame, family: pd.DataFrame) -> pd.DataFrame:
     table.insert(0, "family", "secondary (exploratory)")
     primary = f"primary (Holm, {len(family)} tests)"
     for _, f in family.iterrows():
-        hit = (table["claim"].str.startswith("1. ") & (table["task"] == f["task"])
+        hit = (table["claim"].str.startswith("1. ") & ~table["claim"].str.contains(FIXED, regex=False)
+               & (table["task"] == f["task"])
                & table["arms (complete runs)"].str.startswith(f"{f['MAVE']} - {f['SAC']} ("))
         table.loc[hit, "family"] = primary
         table.loc[hit, "verdict"] = f["verdict"]

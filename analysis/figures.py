@@ -273,7 +273,7 @@ def figure4(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -> 
 def evidence_figures(df: pd.DataFrame, out: Path, profile: str = "evidence", smooth: int = 1) -> list[Path]:
     """The evidence profile's figures: Figure 2's layout over its arms, the probes of MAVE's
     plateau, Figure 4 and the mechanism with both policies."""
-    words = "T1 = T/6 on Hopper (k = t/T1 reaches 1 there); the off-line arms stop interacting at T/2"
+    words = "T1 = T/3, T/6 on Hopper (k = t/T1 reaches 1 at T1); the off-line arms stop interacting at T/2"
     budget = f"{int(df['step'].max()) // 1000}k steps" if not df.empty else "its budget"
     return (return_figure(df, EVIDENCE_FIGURE2, f"Figure 2's layout at {budget} ({profile} profile)\n{words}",
                           out, "figure2", profile, smooth)

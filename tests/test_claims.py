@@ -300,15 +300,32 @@ def test_a_planned_comparison_at_another_budget_reads_its_own_profile(tmp_path):
         write_run(tmp_path, "mave-lin", "HalfCheetah-v5", seed, long_steps, [6000.0 + 10 * seed] * 10,
                   profile="evidence-300k")
         write_run(tmp_path, "sac", "HalfCheetah-v5", seed, long_steps, [5000.0 + 20 * seed] * 10, profile="evidence-300k")
-    plan = {"primary": {"level": 0.05, "comparisons": []},
+    plan = {"primary": {"level": 0.05, "comparisons": [{"task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"]}]},
             "secondary": [{"claim": "1", "task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"], "profile": "evidence-300k"}]}
     table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=plan)
     row = table[table["claim"].str.endswith("profile evidence-300k")].iloc[0]
     assert row["final return"].startswith("6010 vs 5020") and row["verdict"] == "reproduced"
     assert row["budget"] == "300k steps"
+    assert row["family"] == "secondary (exploratory)" and "Holm" not in row["test (fixes the verdict)"]
     short = table[(table["task"] == "HalfCheetah-v5") & table["claim"].str.startswith("1. ")
                   & ~table["claim"].str.contains("evidence-300k") & table["arms (complete runs)"].str.startswith("mave-lin - sac")]
     assert short["verdict"].tolist() == ["contradicted"]  # the 100k runs, on their own
+    assert short["family"].tolist() == ["primary (Holm, 1 tests)"]
+
+
+def test_a_planned_comparison_without_its_runs_takes_no_verdict_from_the_primary_family(tmp_path):
+    """A 300k pair with one arm's run in takes neither the 100k primary row's verdict nor its p."""
+    for seed in range(3):
+        write_run(tmp_path, "mave-lin", "HalfCheetah-v5", seed, STEPS, [100.0 + seed] * 10, profile="evidence")
+        write_run(tmp_path, "sac", "HalfCheetah-v5", seed, STEPS, [3000.0 + seed] * 10, profile="evidence")
+    write_run(tmp_path, "sac", "HalfCheetah-v5", 0, list(range(30000, 330000, 30000)), [5000.0] * 10,
+              profile="evidence-300k")
+    plan = {"primary": {"level": 0.05, "comparisons": [{"task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"]}]},
+            "secondary": [{"claim": "1", "task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"], "profile": "evidence-300k"}]}
+    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=plan)
+    row = table[table["claim"].str.endswith("profile evidence-300k")].iloc[0]
+    assert row["family"] == "secondary (exploratory)" and row["verdict"] != "contradicted"
+    assert "Holm" not in row["test (fixes the verdict)"] and "(0 / 1)" in row["arms (complete runs)"]
 
 
 def test_a_resumed_runs_commits_are_all_counted(tmp_path):

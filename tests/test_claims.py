@@ -291,6 +291,11 @@ def test_the_claims_page_is_what_make_claims_writes_and_its_prose_quotes_only_th
     assert measured_numbers("ends at 281 of 1,000; k 0.35 at 2026-12-17, 100k steps, claim 7") == {"281", "1000", "0.35"}
 
 
+# the 100k primary comparison on HalfCheetah-v5 and the 300k pair's secondary row, as the evidence grid names them
+PLAN_300K = {"primary": {"level": 0.05, "comparisons": [{"task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"]}]},
+             "secondary": [{"claim": "1", "task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"], "profile": "evidence-300k"}]}
+
+
 def test_a_planned_comparison_at_another_budget_reads_its_own_profile(tmp_path):
     """The 300k pair (profile evidence-300k) is judged on its own runs, never on the 100k ones."""
     long_steps = list(range(30000, 330000, 30000))
@@ -300,9 +305,7 @@ def test_a_planned_comparison_at_another_budget_reads_its_own_profile(tmp_path):
         write_run(tmp_path, "mave-lin", "HalfCheetah-v5", seed, long_steps, [6000.0 + 10 * seed] * 10,
                   profile="evidence-300k")
         write_run(tmp_path, "sac", "HalfCheetah-v5", seed, long_steps, [5000.0 + 20 * seed] * 10, profile="evidence-300k")
-    plan = {"primary": {"level": 0.05, "comparisons": [{"task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"]}]},
-            "secondary": [{"claim": "1", "task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"], "profile": "evidence-300k"}]}
-    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=plan)
+    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=PLAN_300K)
     row = table[table["claim"].str.endswith("profile evidence-300k")].iloc[0]
     assert row["final return"].startswith("6010 vs 5020") and row["verdict"] == "reproduced"
     assert row["budget"] == "300k steps"
@@ -320,9 +323,7 @@ def test_a_planned_comparison_without_its_runs_takes_no_verdict_from_the_primary
         write_run(tmp_path, "sac", "HalfCheetah-v5", seed, STEPS, [3000.0 + seed] * 10, profile="evidence")
     write_run(tmp_path, "sac", "HalfCheetah-v5", 0, list(range(30000, 330000, 30000)), [5000.0] * 10,
               profile="evidence-300k")
-    plan = {"primary": {"level": 0.05, "comparisons": [{"task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"]}]},
-            "secondary": [{"claim": "1", "task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"], "profile": "evidence-300k"}]}
-    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=plan)
+    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=PLAN_300K)
     row = table[table["claim"].str.endswith("profile evidence-300k")].iloc[0]
     assert row["family"] == "secondary (exploratory)" and row["verdict"] != "contradicted"
     assert "Holm" not in row["test (fixes the verdict)"] and "(0 / 1)" in row["arms (complete runs)"]

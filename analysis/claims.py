@@ -157,7 +157,7 @@ def budget_words(runs: pd.DataFrame) -> str:
 
 def row(claim: Claim, env: str, arms: str, seeds: str, budget: str, final: str, auc: str, result: str,
         decides: str, test: str = "", **words) -> dict:
-    return {"claim": f"{claim.number}. {claim.text.format(**words)}", "where": claim.where, "task": env,
+    return {"_claim": claim.number, "claim": f"{claim.number}. {claim.text.format(**words)}", "where": claim.where, "task": env,
             "arms (complete runs)": f"{arms} ({seeds})", "budget": budget, "final return": final,
             "AUC": auc, "test (fixes the verdict)": test, "verdict": result, "decided by": decides}
 
@@ -327,7 +327,7 @@ def read_plan(path: Path = GRID) -> dict:
             "secondary": grid.get("secondary") or [], "planned": planned_runs(grid)}
 
 
-FIXED = " (fixed before its runs)"  # marks a planned secondary row, which the primary family never takes
+FIXED = " (fixed before its runs)"  # a planned secondary row's words; its `_fixed` key keeps it out of the primary family
 
 
 def elsewhere(planned: dict) -> bool:
@@ -351,6 +351,7 @@ def planned_row(claim: Claim, runs: pd.DataFrame, planned: dict, other: dict | N
     if planned.get("seeds"):
         out["arms (complete runs)"] += f", seeds {planned['seeds'][0]} / {planned['seeds'][1]}"
     out["claim"] += FIXED + (f", profile {planned['profile']}" if elsewhere(planned) else "")
+    out["_fixed"] = True
     return out
 
 
@@ -393,14 +394,15 @@ def primary_family(runs: pd.DataFrame, plan: dict | None) -> pd.DataFrame:
 
 
 def mark_family(table: pd.DataFrame, family: pd.DataFrame) -> pd.DataFrame:
-    """Each row's family; a primary row takes the family's Holm-corrected verdict."""
+    """Each row's family; a primary row takes the family's Holm-corrected verdict. Rows are matched
+    by their keys (claims_table's `_claim`, `_arms`, `_fixed`), never by their words."""
     table = table.copy()
     table.insert(0, "family", "secondary (exploratory)")
     primary = f"primary (Holm, {len(family)} tests)"
+    fixed = table["_fixed"].eq(True) if "_fixed" in table else pd.Series(False, index=table.index)
     for _, f in family.iterrows():
-        hit = (table["claim"].str.startswith("1. ") & ~table["claim"].str.contains(FIXED, regex=False)
-               & (table["task"] == f["task"])
-               & table["arms (complete runs)"].str.startswith(f"{f['MAVE']} - {f['SAC']} ("))
+        hit = ((table["_claim"] == "1") & ~fixed & (table["task"] == f["task"])
+               & table["_arms"].map(lambda arms: arms == (f["MAVE"], f["SAC"])))
         table.loc[hit, "family"] = primary
         table.loc[hit, "verdict"] = f["verdict"]
         if not np.isnan(f["Holm p"]):
@@ -522,7 +524,7 @@ def claims_table(runs: pd.DataFrame, bench: dict | None,
                     continue  # no run of that profile in the record yet
                 found.append(((() if elsewhere(planned) else (a, b)),
                               planned_row(CLAIMS[str(planned["claim"])], runs, planned, other)))
-        rows += [r for arms, r in found if ran is None or all((a, env) in ran for a in arms)]
+        rows += [{**r, "_arms": arms} for arms, r in found if ran is None or all((a, env) in ran for a in arms)]
     for env, target in PAPER_NUMBERS.items():
         rows.append(level(CLAIMS["3"], runs, env, "mave-lin", target))
     rows.append(level(CLAIMS["5b"], runs, "Hopper-v5", "mave-offline-mid", 3500))
@@ -533,7 +535,8 @@ def claims_table(runs: pd.DataFrame, bench: dict | None,
         return table
     table["_order"] = table["claim"].str.split(".").str[0].map(order)
     table = table.sort_values("_order", kind="stable").drop(columns="_order").reset_index(drop=True)
-    return mark_family(table, primary_family(runs, plan)) if plan else table
+    table = mark_family(table, primary_family(runs, plan)) if plan else table
+    return table.drop(columns=[c for c in table if c.startswith("_")])
 
 
 def arm_summary(runs: pd.DataFrame) -> pd.DataFrame:

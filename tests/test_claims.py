@@ -329,6 +329,23 @@ def test_a_planned_comparison_without_its_runs_takes_no_verdict_from_the_primary
     assert "Holm" not in row["test (fixes the verdict)"] and "(0 / 1)" in row["arms (complete runs)"]
 
 
+def test_a_planned_row_on_the_primary_arms_and_profile_stays_secondary(tmp_path):
+    """A secondary test fixed before its runs on the primary comparison's own arms, task and
+    profile (its seeds alone) is matched by its key, not its words: it keeps its own verdict."""
+    for seed in range(6):  # seeds 0-2 of mave-lin far below sac, seeds 3-5 far above
+        write_run(tmp_path, "mave-lin", "Hopper-v5", seed, STEPS, [100.0 + seed if seed < 3 else 9000.0 + seed] * 10,
+                  profile="evidence")
+        write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [3000.0 + seed] * 10, profile="evidence")
+    plan = {"primary": {"level": 0.05, "comparisons": [{"task": "Hopper-v5", "arms": ["mave-lin", "sac"]}]},
+            "secondary": [{"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin", "sac"], "seeds": ["3-5", "3-5"]}]}
+    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=plan)
+    rows = table[table["claim"].str.startswith("1. ") & table["arms (complete runs)"].str.startswith("mave-lin - sac (")]
+    planned = rows[rows["arms (complete runs)"].str.endswith("seeds 3-5 / 3-5")].iloc[0]
+    assert planned["family"] == "secondary (exploratory)" and planned["verdict"] == "reproduced"
+    assert "Holm" not in planned["test (fixes the verdict)"]
+    assert rows[rows["family"].str.startswith("primary")].shape[0] == 1
+
+
 def test_a_resumed_runs_commits_are_all_counted(tmp_path):
     """run_commits names the start's commit, then each other commit a resume ran at; commits_words
     counts the distinct commits of all runs, resumes included."""
@@ -356,3 +373,23 @@ def test_each_arm_of_the_committed_records_ran_with_one_set_of_settings():
             assert not split, (arm, split)
             checked += len(configs)
     assert checked >= 100
+
+
+def test_figure_subtitle_reads_t1_from_the_runs_configs():
+    """The evidence figures' T1 words come from each run's t1 and total_steps: per task the
+    fraction most arms run (mave-lin-slow's T1 = T is its label's), other tasks named, the
+    off-line arms' own; a budget whose T1 is no fraction of it is given in steps."""
+    import pandas as pd
+    from analysis.figures import t1_words
+
+    def runs(rows):
+        return pd.DataFrame([dict(algo=a, env=e, seed=s, t1=t, total_steps=n) for a, e, s, t, n in rows])
+    hopper = [(a, "Hopper-v5", s, 16667, 100000) for a in ("sac", "mave-lin", "td3") for s in range(3)]
+    cheetah = [(a, "HalfCheetah-v5", s, 33333, 100000) for a in ("sac", "mave-lin") for s in range(2)]
+    slow = [("mave-lin-slow", "Hopper-v5", s, 100000, 100000) for s in range(3)]
+    offline = [("mave-offline-mid", "Hopper-v5", 0, 50000, 100000)]
+    assert t1_words(runs(hopper + cheetah + slow + offline)) == \
+        "T1 = T/6, T/3 on HalfCheetah-v5 (k = t/T1 reaches 1 at T1); the off-line arms stop interacting at T/2"
+    assert t1_words(runs(cheetah)) == "T1 = T/3 (k = t/T1 reaches 1 at T1)"
+    assert t1_words(runs([("sac", "Hopper-v5", 0, 25000, 60000)])) == "T1 = 25k (k = t/T1 reaches 1 at T1)"
+    assert t1_words(runs(cheetah).iloc[0:0]) == "k = t/T1 reaches 1 at T1"

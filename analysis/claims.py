@@ -157,7 +157,8 @@ def budget_words(runs: pd.DataFrame) -> str:
 
 def row(claim: Claim, env: str, arms: str, seeds: str, budget: str, final: str, auc: str, result: str,
         decides: str, test: str = "", **words) -> dict:
-    return {"_claim": claim.number, "claim": f"{claim.number}. {claim.text.format(**words)}", "where": claim.where, "task": env,
+    return {"_claim": claim.number, "_fixed": False, "claim": f"{claim.number}. {claim.text.format(**words)}",
+            "where": claim.where, "task": env,
             "arms (complete runs)": f"{arms} ({seeds})", "budget": budget, "final return": final,
             "AUC": auc, "test (fixes the verdict)": test, "verdict": result, "decided by": decides}
 
@@ -399,9 +400,8 @@ def mark_family(table: pd.DataFrame, family: pd.DataFrame) -> pd.DataFrame:
     table = table.copy()
     table.insert(0, "family", "secondary (exploratory)")
     primary = f"primary (Holm, {len(family)} tests)"
-    fixed = table["_fixed"].eq(True) if "_fixed" in table else pd.Series(False, index=table.index)
     for _, f in family.iterrows():
-        hit = ((table["_claim"] == "1") & ~fixed & (table["task"] == f["task"])
+        hit = ((table["_claim"] == "1") & ~table["_fixed"] & (table["task"] == f["task"])
                & table["_arms"].map(lambda arms: arms == (f["MAVE"], f["SAC"])))
         table.loc[hit, "family"] = primary
         table.loc[hit, "verdict"] = f["verdict"]

@@ -271,21 +271,20 @@ def figure4(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -> 
 
 
 def fraction_words(runs: pd.DataFrame) -> str:
-    """T1 as a fraction of the budget, from the runs' config (load.py's t1 and total_steps): per task
-    the fraction most of its arms run (an arm with its own T1 says so in its label), the most common
-    one plainly and any other with its tasks ("T/3, T/6 on Hopper-v5")."""
+    """T1 as a fraction of the budget, from one row per run with its config's t1 and total_steps:
+    per task the fraction most of its arms run (an arm with its own T1 says so in its label), the
+    one with the most runs plainly and any other with its tasks ("T/3, T/6 on Hopper-v5")."""
     def fraction(t1: float, total: float) -> str:
         n = total / t1
         return f"T/{round(n)}" if abs(n - round(n)) < 0.01 else f"{t1 / 1000:.3g}k"
-    per_task, weight = {}, {}  # weight: (tasks, runs) per fraction, so a tie between tasks goes to the larger record
+    per_task, count = {}, {}  # count: runs per fraction, which picks the plain one
     for env, g in runs.dropna(subset=["t1", "total_steps"]).groupby("env", observed=True):
         arms = g.drop_duplicates("algo")
         per_task[env] = pd.Series([fraction(t, n) for t, n in zip(arms["t1"], arms["total_steps"])]).mode().iloc[0]
-        tasks, count = weight.get(per_task[env], (0, 0))
-        weight[per_task[env]] = (tasks + 1, count + len(g))
+        count[per_task[env]] = count.get(per_task[env], 0) + len(g)
     if not per_task:
         return ""
-    common = max(weight, key=weight.get)
+    common = max(count, key=count.get)
     others = {}
     for env, w in per_task.items():
         if w != common:
@@ -295,10 +294,10 @@ def fraction_words(runs: pd.DataFrame) -> str:
 
 def t1_words(df: pd.DataFrame) -> str:
     """The subtitle's account of T1, from the runs' configs: mave-lin's k reaches 1 at T1, and the
-    off-line arms stop interacting at theirs."""
-    runs = df.drop_duplicates(["algo", "env", "seed"]) if not df.empty else df
-    offline = runs["algo"].astype(str).str.contains("offline") if not runs.empty else pd.Series(dtype=bool)
-    online, stopped = fraction_words(runs[~offline]), fraction_words(runs[offline])
+    off-line arms (runs with an off-line phase, as claims.per_run tells them) stop interacting at theirs."""
+    offline = (df["phase"] == "offline").groupby([df["algo"], df["env"], df["seed"]], observed=True).transform("any")
+    runs = df.assign(offline=offline).drop_duplicates(["algo", "env", "seed"])
+    online, stopped = fraction_words(runs[~runs["offline"]]), fraction_words(runs[runs["offline"]])
     words = f"T1 = {online} (k = t/T1 reaches 1 at T1)" if online else "k = t/T1 reaches 1 at T1"
     return words + (f"; the off-line arms stop interacting at {stopped}" if stopped else "")
 

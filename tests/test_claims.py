@@ -382,8 +382,10 @@ def test_figure_subtitle_reads_t1_from_the_runs_configs():
     import pandas as pd
     from analysis.figures import t1_words
 
-    def runs(rows):
-        return pd.DataFrame([dict(algo=a, env=e, seed=s, t1=t, total_steps=n) for a, e, s, t, n in rows])
+    def runs(rows):  # two evaluations a run; an off-line arm's second is in its off-line phase
+        return pd.DataFrame([dict(algo=a, env=e, seed=s, t1=t, total_steps=n,
+                                  phase="offline" if i and "offline" in a else "online")
+                             for a, e, s, t, n in rows for i in range(2)])
     hopper = [(a, "Hopper-v5", s, 16667, 100000) for a in ("sac", "mave-lin", "td3") for s in range(3)]
     cheetah = [(a, "HalfCheetah-v5", s, 33333, 100000) for a in ("sac", "mave-lin") for s in range(2)]
     slow = [("mave-lin-slow", "Hopper-v5", s, 100000, 100000) for s in range(3)]

@@ -427,14 +427,14 @@ PLATEAU_WORDS = ("plateau: the longest span of steps over which the run's best e
                  "than 10% of the run's best return")
 
 
-def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path) -> pd.DataFrame:
-    """Per complete run: final and best return, the step of the best, its plateau, the k it ended at,
-    the actor's layout and the commits it was trained at (config.json)."""
+def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path, profile: str = PROFILE) -> pd.DataFrame:
+    """Per complete run of `profile`: final and best return, the step of the best, its plateau, the k
+    it ended at, the actor's layout and the commits it was trained at (config.json)."""
     rows = []
     for (algo, env, seed), run in df.groupby(["algo", "env", "seed"], sort=True):
         run = run.sort_values("step")
         best = run.loc[run["return_mean"].idxmax()]
-        meta = run_meta(Path(results) / PROFILE / algo / env / f"seed_{seed}") or {}
+        meta = run_meta(Path(results) / profile / algo / env / f"seed_{seed}") or {}
         one = runs[(runs["algo"] == algo) & (runs["env"] == env) & (runs["seed"] == seed)].iloc[0]
         rows.append({"task": env, "arm": algo, "seed": int(seed), "final return": f"{one['final_return']:,.0f}",
                      "best return": f"{best['return_mean']:,.0f}", "at step": f"{int(best['step']) // 1000}k",
@@ -600,11 +600,15 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
     runs = per_run(done)  # once: the claims, the arm summary and the bound table share it
     ran = set(zip(df["algo"], df["env"])) if not df.empty else set()
     other = {}  # the runs of another profile that a planned comparison names (evidence-300k)
+    other_tables = []  # and their per-run tables, below the record's own
     for planned in plan.get("secondary", []):
         name = planned.get("profile", PROFILE)
         if elsewhere(planned) and name not in other and (Path(results) / name).is_dir():
             longer = complete_runs(load_runs(results, name, strict=True))
             other[name] = per_run(longer) if not longer.empty else runs.iloc[0:0]
+            if not longer.empty:
+                other_tables += ["", f"Every complete run of profile `{name}`:", "",
+                                 markdown(run_table(longer, other[name], results, name))]
     table = claims_table(runs, bench, ran, plan, other)
     family = primary_family(runs, plan) if not runs.empty else pd.DataFrame()
     states = (df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
@@ -642,8 +646,8 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
             f"and at how many checkpoints one action's mean is at a bound at {forces.PINNED:.0%} of "
             "states or more:", "",
             markdown(bounds) if not bounds.empty else "(none)", "", END]
-    runs_text = [RUNS_BEGIN, "", f"Every complete run ({PLATEAU_WORDS}; the curves are in the figures):", "",
-                 markdown(per_run_rows) if not per_run_rows.empty else "(none)", "", RUNS_END]
+    runs_text = [RUNS_BEGIN, "", f"Every complete run of profile `{PROFILE}` ({PLATEAU_WORDS}; the curves are in the figures):", "",
+                 markdown(per_run_rows) if not per_run_rows.empty else "(none)", *other_tables, "", RUNS_END]
     level = float(((plan or {}).get("primary") or {}).get("level", 0.05))
     return {"answer": answer_section(family, table, level), "claims": "\n".join(text),
             "runs": "\n".join(runs_text), "readme": readme_section(family, table)}, table

@@ -668,7 +668,9 @@ def readme_section(family: pd.DataFrame, table: pd.DataFrame) -> str:
                      f"({r['runs']} runs): {r['verdict']}.")
     decided = table[(table["family"] == "secondary (exploratory)") & table["verdict"].isin(["reproduced", "contradicted"])]
     lines.append(f"- Secondary rows decided (exploratory, uncorrected): {len(decided)}"
-                 + (": " + "; ".join(f"claim {r['claim'].split('.')[0]} on {r['task']} {r['verdict']}"
+                 + (": " + "; ".join(f"claim {r['claim'].split('.')[0]} on {r['task']}"
+                                     + (f" at {r['budget']}" if r["budget"].endswith("steps") else "")
+                                     + f" ({r['arms (complete runs)'].split(' (')[0]}): {r['verdict']}"
                                      for _, r in decided.iterrows()) if len(decided) else "") + ".")
     lines.append(README_END)
     return "\n".join(lines)

@@ -305,9 +305,13 @@ def test_a_planned_comparison_at_another_budget_reads_its_own_profile(tmp_path):
         write_run(tmp_path, "mave-lin", "HalfCheetah-v5", seed, long_steps, [6000.0 + 10 * seed] * 10,
                   profile="evidence-300k")
         write_run(tmp_path, "sac", "HalfCheetah-v5", seed, long_steps, [5000.0 + 20 * seed] * 10, profile="evidence-300k")
-    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=PLAN_300K)
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# r\n\n{claims.README_BEGIN}\n{claims.README_END}\n")
+    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=PLAN_300K, readme=readme)
     row = table[table["claim"].str.endswith("profile evidence-300k")].iloc[0]
     assert row["final return"].startswith("6010 vs 5020") and row["verdict"] == "reproduced"
+    # the README's list of decided secondary rows tells this row from the 100k one by its budget and arms
+    assert "claim 1 on HalfCheetah-v5 at 300k steps (mave-lin - sac): reproduced" in readme.read_text()
     assert row["budget"] == "300k steps"
     assert row["family"] == "secondary (exploratory)" and "Holm" not in row["test (fixes the verdict)"]
     short = table[(table["task"] == "HalfCheetah-v5") & table["claim"].str.startswith("1. ")

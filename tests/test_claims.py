@@ -320,9 +320,10 @@ def test_a_planned_comparison_at_another_budget_reads_its_own_profile(tmp_path):
     assert short["family"].tolist() == ["primary (Holm, 1 tests)"]
     # the per-run table shows the longer profile's runs too, each read from its own folder
     runs = (tmp_path / "CLAIMS.md").read_text().split(claims.RUNS_BEGIN)[1]
-    longer = runs.split("Every complete run of profile `evidence-300k`:")[1]
+    shorter, longer = runs.split("Every complete run of profile `evidence-300k`:")
     assert "| HalfCheetah-v5 | mave-lin | 0 | 6,000 | 6,000 | 30k |" in longer
-    assert "| HalfCheetah-v5 | sac | 2 | 5,040 |" in longer and "| HalfCheetah-v5 | sac | 2 | 3,002 |" in runs
+    assert "| HalfCheetah-v5 | sac | 2 | 5,040 |" in longer and "| HalfCheetah-v5 | sac | 2 | 5,040 |" not in shorter
+    assert "| HalfCheetah-v5 | sac | 2 | 3,002 |" in shorter and "| HalfCheetah-v5 | sac | 2 | 3,002 |" not in longer
 
 
 def test_a_planned_comparison_without_its_runs_takes_no_verdict_from_the_primary_family(tmp_path):

@@ -657,6 +657,14 @@ MARKERS = {"answer": (ANSWER_BEGIN, ANSWER_END), "claims": (BEGIN, END), "runs":
 README_BEGIN, README_END = "<!-- evidence:begin -->", "<!-- evidence:end -->"
 
 
+def decided_words(r: pd.Series) -> str:
+    """One decided row for the README: its claim, task, budget (a run budget, not the bench's) and arms,
+    so that two rows of one claim on one task read apart."""
+    budget = f" at {r['budget']}" if r["budget"].endswith("steps") else ""
+    arms = r["arms (complete runs)"].split(" (")[0]  # without the run counts
+    return f"claim {r['claim'].split('.')[0]} on {r['task']}{budget} ({arms}): {r['verdict']}"
+
+
 def readme_section(family: pd.DataFrame, table: pd.DataFrame) -> str:
     """The README's evidence bullets, from the same tables as the claims page's first screen."""
     lines = [README_BEGIN, "**Does MAVE beat SAC?** At 100k steps, the primary comparison of "
@@ -667,11 +675,9 @@ def readme_section(family: pd.DataFrame, table: pd.DataFrame) -> str:
                      f"- {r['task']}, {r['policy']}: `{r['MAVE']}` {mave:,.0f} against `{r['SAC']}` {sac:,.0f} "
                      f"({r['runs']} runs): {r['verdict']}.")
     decided = table[(table["family"] == "secondary (exploratory)") & table["verdict"].isin(["reproduced", "contradicted"])]
+    words = [decided_words(r) for _, r in decided.iterrows()]
     lines.append(f"- Secondary rows decided (exploratory, uncorrected): {len(decided)}"
-                 + (": " + "; ".join(f"claim {r['claim'].split('.')[0]} on {r['task']}"
-                                     + (f" at {r['budget']}" if r["budget"].endswith("steps") else "")
-                                     + f" ({r['arms (complete runs)'].split(' (')[0]}): {r['verdict']}"
-                                     for _, r in decided.iterrows()) if len(decided) else "") + ".")
+                 + (": " + "; ".join(words) if words else "") + ".")
     lines.append(README_END)
     return "\n".join(lines)
 

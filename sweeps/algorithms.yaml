@@ -50,6 +50,15 @@ mave-lin-noise-var:  # mave-lin under the same reading
   agent: mave
   k_schedule: linear
   explore_noise: 0.4472
+sac-squashed-noise-var:       # sac-squashed with the noise read as a variance (std sqrt(0.2))
+  agent: sac
+  policy: squashed
+  explore_noise: 0.4472
+mave-lin-squashed-noise-var:  # mave-lin-squashed under the same reading
+  agent: mave
+  k_schedule: linear
+  policy: squashed
+  explore_noise: 0.4472
 mave-lin-slow:       # mave-lin with T1 = T: k reaches 1 only at the end, as in the paper's first 0.5M steps
   agent: mave
   k_schedule: linear

@@ -206,7 +206,7 @@ def test_a_primary_verdict_before_its_planned_runs_says_it_is_interim(tmp_path):
     planned count does not."""
     planned = claims.read_plan()["planned"]
     assert planned[("sac", "Hopper-v5")] == 10 and planned[("mave-lin-squashed", "HalfCheetah-v5")] == 5
-    assert planned[("td3", "HalfCheetah-v5")] == 0 and planned[("mave-lin-slow", "Hopper-v5")] == 10
+    assert planned[("mave-lin-slow", "HalfCheetah-v5")] == 0 and planned[("mave-lin-slow", "Hopper-v5")] == 10
     for seed in range(5):
         write_run(tmp_path, "mave-lin", "Hopper-v5", seed, STEPS, [2000.0 + 10 * seed] * 10, profile="evidence")
         write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [1000.0 + 10 * seed] * 10, profile="evidence")

@@ -256,10 +256,17 @@ def test_evidence_grid_gives_each_arm_its_seeds_per_task_seed_first(tmp_path):
     seeds_on = lambda algo, env: {s for a, e, s in runs if a == algo and e == env}  # noqa: E731
     for arm in ("sac", "mave-lin", "sac-squashed", "mave-lin-squashed"):  # the primary family's arms
         assert seeds_on(arm, "Hopper-v5") == set(range(10)) and seeds_on(arm, "HalfCheetah-v5") == set(range(5))
+        for task in ("Walker2d-v5", "Ant-v5", "Humanoid-v5"):  # the second primary family's tasks
+            assert seeds_on(arm, task) == set(range(5))
+    for arm in ("mave-lin-r", "mave-lin-p", "mave-lin-q", "td3", "brac", "mave-offline-mid"):  # Figures 2 and 4 whole
+        assert all(seeds_on(arm, task) == {0, 1, 2} for task in
+                   ("Hopper-v5", "HalfCheetah-v5", "Walker2d-v5", "Ant-v5", "Humanoid-v5"))
+    assert seeds_on("mave-lin-squashed-noise-var", "HalfCheetah-v5") == set(range(5))
+    assert not seeds_on("mave-lin-squashed-noise-var", "Hopper-v5")
     assert seeds_on("sac-noise-var", "Hopper-v5") == {0, 1, 2} and seeds_on("sac-noise-var", "HalfCheetah-v5") == set(range(5))
     assert seeds_on("mave-lin-slow", "Hopper-v5") == set(range(10)) and not seeds_on("mave-lin-slow", "HalfCheetah-v5")
-    assert seeds_on("mbpo", "Hopper-v5") == {0, 1, 2} and not seeds_on("td3", "HalfCheetah-v5")
-    assert len(p.jobs) == 4 * 15 + 2 * 8 + 10 + 11 * 3
+    assert seeds_on("mbpo", "Hopper-v5") == {0, 1, 2} and not seeds_on("mbpo", "HalfCheetah-v5")
+    assert len(p.jobs) == 4 * 30 + 2 * 8 + 10 + 5 * 3 + 6 * 15 + 2 * 5
     seeds = [j.seed for j in p.jobs]
     assert seeds == sorted(seeds) and [j.algo for j in p.jobs if j.seed == 0 and j.env == "Hopper-v5"][-1] == "mbpo"
     cfg = {j.algo: p.configs[j] for j in p.jobs if j.seed == 0 and j.env == "Hopper-v5"}
@@ -268,6 +275,9 @@ def test_evidence_grid_gives_each_arm_its_seeds_per_task_seed_first(tmp_path):
     assert cfg["mave-offline-mid"].offline_after_t1 and cfg["mave-offline-mid"].k_schedule == "paper"
     assert cfg["mave-lin-abar-noise"].abar_noise == 0.2 and cfg["mave-lin-squashed"].policy == "squashed"
     assert cfg["sac-noise-var"].explore_noise == cfg["mave-lin-noise-var"].explore_noise == 0.4472 != cfg["sac"].explore_noise
+    squashed = {j.algo: p.configs[j] for j in p.jobs if j.seed == 0 and j.env == "HalfCheetah-v5"}
+    assert squashed["sac-squashed-noise-var"].explore_noise == squashed["mave-lin-squashed-noise-var"].explore_noise == 0.4472
+    assert squashed["sac-squashed-noise-var"].policy == squashed["mave-lin-squashed-noise-var"].policy == "squashed"
     assert (cfg["sac"].total_steps, cfg["sac"].eval_interval, cfg["sac"].eval_episodes,
             cfg["sac"].warmup_steps, cfg["sac"].hidden, cfg["sac"].batch_size) == (100_000, 1000, 10, 5000, 256, 256)
 
@@ -311,3 +321,12 @@ def test_a_one_job_sweep_outlives_the_shell_that_started_it(tmp_path):
     while time.time() < deadline and not (tmp_path / "finished").exists():
         time.sleep(0.1)
     assert (tmp_path / "started").exists() and (tmp_path / "finished").exists()
+
+
+def test_the_1m_profile_keeps_the_evidence_proportions_at_a_third_of_the_paper_budget():
+    from sweeps.spec import build_config
+    cfg, lin = (build_config(a, "HalfCheetah-v5", 0, "evidence-1m") for a in ("sac", "mave-lin"))
+    assert (cfg.total_steps, cfg.t1, cfg.eval_interval, cfg.eval_episodes, cfg.checkpoint_every) == \
+        (1_000_000, 333_333, 1000, 10, 10_000)
+    assert cfg.total_steps // (cfg.eval_interval * cfg.qbias_every) == 20  # q_bias at 20 points a run
+    assert lin.k_schedule == "linear" and build_config("sac", "Hopper-v5", 0, "evidence-1m").t1 == 166_667

@@ -25,27 +25,32 @@ algos:
   - brac
   - sac-ref
   - mbpo
-tasks: [Hopper-v5, HalfCheetah-v5]
+  # the noise read as a variance under the squashed policy (HalfCheetah-v5 seeds 0-4)
+  - sac-squashed-noise-var
+  - mave-lin-squashed-noise-var
+tasks: [Hopper-v5, HalfCheetah-v5, Walker2d-v5, Ant-v5, Humanoid-v5]
 seeds: 0-9
 seeds_of:
-  sac: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4}
-  mave-lin: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4}
-  sac-squashed: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4}
-  mave-lin-squashed: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4}
+  sac: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4, Walker2d-v5: 0-4, Ant-v5: 0-4, Humanoid-v5: 0-4}
+  mave-lin: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4, Walker2d-v5: 0-4, Ant-v5: 0-4, Humanoid-v5: 0-4}
+  sac-squashed: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4, Walker2d-v5: 0-4, Ant-v5: 0-4, Humanoid-v5: 0-4}
+  mave-lin-squashed: {Hopper-v5: 0-9, HalfCheetah-v5: 0-4, Walker2d-v5: 0-4, Ant-v5: 0-4, Humanoid-v5: 0-4}
   sac-noise-var: {Hopper-v5: 0-2, HalfCheetah-v5: 0-4}
   mave-lin-noise-var: {Hopper-v5: 0-2, HalfCheetah-v5: 0-4}
   mave-lin-slow: {Hopper-v5: 0-9}
   mave-lin-abar-noise: {Hopper-v5: 0-2}
-  mave-lin-r: {Hopper-v5: 0-2}
-  mave-lin-p: {Hopper-v5: 0-2}
-  mave-lin-q: {Hopper-v5: 0-2}
-  mave-offline-mid: {Hopper-v5: 0-2}
+  mave-lin-r: {Hopper-v5: 0-2, HalfCheetah-v5: 0-2, Walker2d-v5: 0-2, Ant-v5: 0-2, Humanoid-v5: 0-2}
+  mave-lin-p: {Hopper-v5: 0-2, HalfCheetah-v5: 0-2, Walker2d-v5: 0-2, Ant-v5: 0-2, Humanoid-v5: 0-2}
+  mave-lin-q: {Hopper-v5: 0-2, HalfCheetah-v5: 0-2, Walker2d-v5: 0-2, Ant-v5: 0-2, Humanoid-v5: 0-2}
+  mave-offline-mid: {Hopper-v5: 0-2, HalfCheetah-v5: 0-2, Walker2d-v5: 0-2, Ant-v5: 0-2, Humanoid-v5: 0-2}
   sac-offline-mid: {Hopper-v5: 0-2}
   mave: {Hopper-v5: 0-2}
-  td3: {Hopper-v5: 0-2}
-  brac: {Hopper-v5: 0-2}
+  td3: {Hopper-v5: 0-2, HalfCheetah-v5: 0-2, Walker2d-v5: 0-2, Ant-v5: 0-2, Humanoid-v5: 0-2}
+  brac: {Hopper-v5: 0-2, HalfCheetah-v5: 0-2, Walker2d-v5: 0-2, Ant-v5: 0-2, Humanoid-v5: 0-2}
   sac-ref: {Hopper-v5: 0-2}
   mbpo: {Hopper-v5: 0-2}
+  sac-squashed-noise-var: {HalfCheetah-v5: 0-4}
+  mave-lin-squashed-noise-var: {HalfCheetah-v5: 0-4}
 # If the machine runs short, in this order: make evidence TASKS=HalfCheetah-v5 SEEDS=0-4
 # ALGOS=sac,mave-lin,sac-squashed,mave-lin-squashed, then TASKS=Hopper-v5 SEEDS=5-9 (same ALGOS), then
 # ALGOS=sac-noise-var,mave-lin-noise-var, then ALGOS=mave-lin-slow SEEDS=3-9, then the 300k pair:
@@ -63,6 +68,23 @@ primary:
     - {claim: "1", task: Hopper-v5, arms: [mave-lin-squashed, sac-squashed]}
     - {claim: "1", task: HalfCheetah-v5, arms: [mave-lin, sac]}
     - {claim: "1", task: HalfCheetah-v5, arms: [mave-lin-squashed, sac-squashed]}
+# The second primary family: claim 1 per task and per policy on the three tasks the first leaves out,
+# fixed before any of their runs (no Walker2d-v5, Ant-v5 or Humanoid-v5 run in the record when this was
+# committed). Welch's test on the final return, Holm-corrected at a family-wise 5% on its own, 5 runs an arm.
+# What it can detect: with 80% power at Holm's smallest level (0.05/6, two-sided), a difference of 3.0
+# times the arms' common standard deviation (Monte Carlo of Welch's test, normal final returns with equal
+# sd in both arms; analysis/stats.py detectable_difference, checked by tests/test_stats.py).
+primary_2:
+  level: 0.05
+  runs_per_arm: 5
+  detectable_sd: 3.0
+  comparisons:
+    - {claim: "1", task: Walker2d-v5, arms: [mave-lin, sac]}
+    - {claim: "1", task: Walker2d-v5, arms: [mave-lin-squashed, sac-squashed]}
+    - {claim: "1", task: Ant-v5, arms: [mave-lin, sac]}
+    - {claim: "1", task: Ant-v5, arms: [mave-lin-squashed, sac-squashed]}
+    - {claim: "1", task: Humanoid-v5, arms: [mave-lin, sac]}
+    - {claim: "1", task: Humanoid-v5, arms: [mave-lin-squashed, sac-squashed]}
 # Secondary tests fixed before their runs. A lead found by looking is confirmed on runs that did not
 # suggest it: mave-lin-slow's seeds 0-2 suggested it (mean 899 against sac's 617), so its test takes
 # the new seeds alone.
@@ -73,3 +95,10 @@ secondary:
   # three times the budget, T1 = 100k (profile evidence-300k): is the 100k verdict an artefact of k
   # reaching 1 before SAC has learned?
   - {claim: "1", task: HalfCheetah-v5, arms: [mave-lin, sac], profile: evidence-300k}
+  # a third of the paper's budget, T1 = 333,333 (profile evidence-1m): does MAVE close the gap late?
+  - {claim: "1", task: HalfCheetah-v5, arms: [mave-lin, sac], profile: evidence-1m}
+  # the exploration noise read as a variance under the squashed policy: claim 1 under that reading, and
+  # whether the reading moves each arm against its std-0.2 arm
+  - {claim: "1", task: HalfCheetah-v5, arms: [mave-lin-squashed-noise-var, sac-squashed-noise-var]}
+  - {claim: "N", task: HalfCheetah-v5, arms: [sac-squashed-noise-var, sac-squashed]}
+  - {claim: "N", task: HalfCheetah-v5, arms: [mave-lin-squashed-noise-var, mave-lin-squashed]}

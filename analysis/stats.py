@@ -136,6 +136,33 @@ def runs_to_detect(x: np.ndarray, y: np.ndarray, alpha: float, most: int = 1000)
     return runs_for_half_width(np.var(x, ddof=1), np.var(y, ddof=1), diff, 1 - alpha, most) if diff else None
 
 
+def welch_power(d: float, n: int, alpha: float, draws: np.ndarray) -> float:
+    """The power of Welch's two-sided test at `alpha` for a true difference of d standard deviations
+    between two arms of n runs each, normal with a common sd: the fraction of `draws` (a pair of
+    (R, n) standard normal arrays, so every d is judged on the same samples) that it rejects."""
+    x, y = draws
+    y = y + d
+    vx, vy = x.var(axis=1, ddof=1) / n, y.var(axis=1, ddof=1) / n
+    t = np.abs(y.mean(axis=1) - x.mean(axis=1)) / np.sqrt(vx + vy)
+    df = (vx + vy) ** 2 / (vx**2 / (n - 1) + vy**2 / (n - 1))
+    return float(np.mean(t > student_t.ppf(1 - alpha / 2, df)))
+
+
+def detectable_difference(n: int, alpha: float, power: float = 0.8, reps: int = 400_000,
+                          seed: int = 0) -> float:
+    """The difference, in units of the arms' common standard deviation, that Welch's two-sided test
+    at `alpha` finds with probability `power` at n runs an arm: Monte Carlo over `reps` pairs of
+    normal arms (Welch's df is itself random at a few runs, so the noncentral t's answer for
+    Student's test is too small there), bisected to 0.01."""
+    rng = np.random.default_rng(seed)
+    draws = (rng.standard_normal((reps, n)), rng.standard_normal((reps, n)))
+    lo, hi = 0.0, 20.0
+    while hi - lo > 0.005:
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if welch_power(mid, n, alpha, draws) < power else (lo, mid)
+    return round((lo + hi) / 2, 2)
+
+
 def t_ci(x: np.ndarray, level: float = 0.95) -> tuple[float, float]:
     """Student's t interval of mean(x) (one sample: a paired change, a level)."""
     x = np.asarray(x, dtype=float)

@@ -19,11 +19,13 @@ from pathlib import Path
 
 from mave.envs import check_env_id
 from mave.errors import EnvError
-from mave.runlog import atomic_write
+from mave.runlog import atomic_write, cpu_kind
 
 from . import sbx_ref
 from .evaluation import measure_eval
 from .loading import measure_loading
+from .products import END as PRODUCTS_END, START as PRODUCTS_START, measure_products
+from .products import merged as products_merged, render as render_products
 from .report import END, GOALS_END, GOALS_START, PAIRS, START, goals, merged, render, what_runs, write
 from .throughput import measure
 
@@ -86,6 +88,7 @@ def main(argv: list[str] | None = None) -> None:
                 print(f"  {pair[0]['runs']} vs {pair[1]['runs']} steps/s"
                       + (f" (SBX in the project's environment: {control['control']})" if control else ""),
                       flush=True)
+        found_products = pool.submit(measure_products).result()  # the limit the rows run against
         evals = []
         for env in eval_tasks:
             print(f"{env}: evaluation cost ...", flush=True)
@@ -101,9 +104,11 @@ def main(argv: list[str] | None = None) -> None:
     record_path = out.with_suffix(".json")
     record = merged(json.loads(record_path.read_text()) if record_path.exists() else {},
                     pairs, evals, loading, controls)
+    record = products_merged(record, found_products)
     text = render(record["pairs"], record["evaluations"], args, record["loading"], skipped, record["sbx_controls"])
     print(text)
-    write(out, (text, START, END), (goals(record["pairs"]), GOALS_START, GOALS_END))
+    write(out, (text, START, END), (goals(record["pairs"]), GOALS_START, GOALS_END),
+          (render_products(record["products"]), PRODUCTS_START, PRODUCTS_END))
     atomic_write(record_path, json.dumps(record, indent=1) + "\n")  # make plan reads it
 
 
@@ -125,7 +130,8 @@ def measure_pair(pool, env: str, ours: str, reference: str, args, sbx_control: b
                 found.setdefault(key, out["versions"])
                 cores += [out["cores"]] if key == algo else []
     pair = tuple({"algo": a, "env": env, "sps": statistics.mean(runs[a]), "runs": runs[a],
-                  "date": str(datetime.date.today()), "versions": found.get(a, reference_versions(a)),
+                  "date": str(datetime.date.today()), "cpu_kind": cpu_kind(),
+                  "versions": found.get(a, reference_versions(a)),
                   **({"cores": cores} if sbx_ref.is_sbx(a) else {})} for a in (ours, reference))
     control = ({"env": env, "algo": reference, "alone": runs[reference], "control": runs["control"],
                 "versions": found["control"]} if runs["control"] else None)

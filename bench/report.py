@@ -78,14 +78,14 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
              f"algorithm of a row ran {args.repeats} times, alternating with the other, and steps/s is their "
              "mean (the runs in brackets). Ours run the paper profile, whose update is compiled whole "
              "(`compile=default`); `sac-eager` is the same sac with `compile=off`.", "",
-             "| task | ours | steps/s | against | steps/s | ratio | asked | | measured |",
-             "|---|---|---:|---|---:|---:|---:|---|---|"]
+             "| task | ours | steps/s | against | steps/s | ratio | asked | | CPU kind | measured |",
+             "|---|---|---:|---|---:|---:|---:|---|---|---|"]
     sps = {}
     for ours, ref in pairs:
         ratio, need, put, verdict = judged(ours, ref)
         lines.append(f"| {ours['env']} | {ours['algo']} | {runs(ours)} | {ref['algo']} | {runs(ref)} "
                      f"| {ratio:.2f} | {put.format(need) if need is not None else ''} | {verdict} "
-                     f"| {ours.get('date', 'before 2026-12-16')} |")
+                     f"| {ours.get('cpu_kind', '')} | {ours.get('date', 'before 2026-12-16')} |")
         sps.setdefault((ours["env"], ours["algo"]), ours["sps"])
         sps.setdefault((ref["env"], ref["algo"]), ref["sps"])
     if skipped:
@@ -131,7 +131,8 @@ def goals(pairs: list[tuple[dict, dict]]) -> str:
         ratio, need, put, verdict = judged(ours, ref)
         if need is not None:
             lines.append(f"- {ours['env']}: `{ours['algo']}` against `{ref['algo']}`: {ratio:.2f} "
-                         f"({put.format(need)}: {verdict}; measured {ours.get('date', 'before 2026-12-16')})")
+                         f"({put.format(need)}: {verdict}; {ours.get('cpu_kind', 'CPU kind not recorded')}, "
+                         f"measured {ours.get('date', 'before 2026-12-16')})")
     return "\n".join(lines + [GOALS_END])
 
 
@@ -139,8 +140,8 @@ def merged(record: dict, pairs: list, evals: list[dict], loading: dict | None, c
     """The record with one bench run's numbers in place of the same rows measured before: pairs by
     (ours, reference, task), evaluations and SBX checks by task; other rows and keys (bench-plan's
     "plan") kept, so a run of some rows neither drops the rest nor the costs `make plan` reads."""
-    def key(pair) -> tuple:
-        return pair[0]["algo"], pair[1]["algo"], pair[0]["env"]
+    def key(pair) -> tuple:  # a row per CPU kind: one kind's run never replaces another's
+        return pair[0]["algo"], pair[1]["algo"], pair[0]["env"], pair[0].get("cpu_kind")
     def row(check) -> tuple:
         return check["env"], check.get("algo")
     new, tasks, checked = {key(p) for p in pairs}, {e["env"] for e in evals}, {row(c) for c in controls}

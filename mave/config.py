@@ -16,6 +16,7 @@ CHOICES = {
     "ablation": ("none", "reward", "next_state", "action"),
     "device": ("cpu", "cuda"),
     "compile": ("off", "default", "reduce-overhead", "max-autotune"),
+    "matmul": ("auto", "mkl", "onednn"),
     "brac_variant": ("policy", "value"),
     "std_bound": ("clip_logprob", "sigmoid", "clamp"),
     "softplus_forms": ("std", "variance"),
@@ -40,6 +41,7 @@ class Config:
     profile: str = "paper"
     device: str = "cpu"
     compile: str = "off"  # torch.compile mode for the whole update (eager is the reference); reduce-overhead: CUDA graphs
+    matmul: str = "auto"  # the products' backend on a CPU (mave/products.py): auto times mkl and onednn at the start
     # Table 1
     lr_actor: float = 3e-4
     lr_critic: float = 3e-4
@@ -252,6 +254,9 @@ def check(cfg: Config) -> None:
         raise ConfigError(f"alpha_init must be positive, got {cfg.alpha_init}")
     if cfg.warmup_steps < 0 or cfg.t1 <= 0:
         raise ConfigError("warmup_steps must be >= 0 and t1 > 0")
+    if cfg.matmul == "onednn" and cfg.compile != "off":
+        raise ConfigError("matmul=onednn trains the eager update only: add --set compile=off, or use matmul=auto "
+                          "(torch 2.13's compiled update would drop its gradients, mave/products.py)")
 
 
 def cxx_compiler() -> str | None:

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from . import runlog
+from . import products, runlog
 from .buffer import ReplayBuffer
 from .config import Config
 from .envs import dims, env_of
@@ -45,6 +45,24 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
+def matmul_backend(cfg: Config, run_dir: Path, resuming: bool) -> dict:
+    """The products' backend of a run (mave/products.py) and why: a resumed run keeps the one it
+    started with (config.json's `matmul`; MKL for a run started before there was a choice), so it
+    stays a pure function of its start; else the config's `matmul`, or, for `auto`, the faster on
+    the run's own critic shape, timed now, where the update is eager on a CPU (else MKL)."""
+    if resuming:
+        meta = runlog.read_meta(run_dir) or {}
+        return {**meta.get("matmul", {"backend": "mkl"}), "chosen_by": "the run's start"}
+    if cfg.device != "cpu":
+        return {"backend": "mkl", "chosen_by": "device (torch's own product on a GPU)"}
+    if cfg.matmul != "auto":
+        return {"backend": cfg.matmul, "chosen_by": "config key matmul"}
+    if cfg.compile != "off":
+        return {"backend": "mkl", "chosen_by": "the compiled update (oneDNN trains the eager one only, mave/products.py)"}
+    name, rates = products.choose(2, cfg.batch_size, cfg.hidden)
+    return {"backend": name, "gflops": rates, "chosen_by": f"timing (oneDNN taken at {products.MARGIN}x MKL or more)"}
+
+
 class Trainer:
     def __init__(self, cfg: Config, run_dir: Path, agent_cls):
         torch.set_num_threads(1)
@@ -59,6 +77,8 @@ class Trainer:
         obs_dim, act_dim = dims(self.env)
         self.act_dim = act_dim
         self.runner = EpisodeRunner(cfg.env, max(cfg.eval_episodes, cfg.qbias_episodes), **cfg.env_kwargs)
+        self.matmul = matmul_backend(cfg, self.run_dir, self.has_checkpoint())
+        products.use(self.matmul["backend"])  # before the nets are built and the update compiled
         self.agent = agent_cls(cfg, obs_dim, act_dim)
         self.buffer = ReplayBuffer(obs_dim, act_dim, min(cfg.buffer_size, cfg.total_steps), cfg.device)
         self.rng = np.random.default_rng(cfg.seed)  # warm-up actions, policy samples, exploration noise
@@ -119,7 +139,9 @@ class Trainer:
                       f"with: {changed}", file=sys.stderr, flush=True)
             runlog.record_resume(self.run_dir, self.t)
         else:
-            runlog.write_config(self.run_dir, cfg.to_dict())
+            runlog.write_config(self.run_dir, cfg.to_dict(), matmul=self.matmul)
+        rates = ", ".join(f"{n} {r:.0f} GFLOP/s" for n, r in self.matmul.get("gflops", {}).items())
+        print(f"matmul: {self.matmul['backend']} ({self.matmul['chosen_by']}{'; ' + rates if rates else ''})", flush=True)
         checkpoint_due = False
         self.heartbeat(None)
         tick = time.perf_counter()

@@ -13,13 +13,15 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
+from . import products
+
 
 def batched_affine(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     """x @ w + b for E members: w (E, in, out), b (E, 1, out); a 2-D x is shared by all E."""
     if x.dim() == 2:
         # a stride-0 view, not matmul's broadcast, which returns a non-contiguous result
         x = x.expand(w.shape[0], *x.shape)
-    return torch.baddbmm(b, x, w)
+    return products.baddbmm(b, x, w)
 
 
 class BatchedLinear(nn.Module):
@@ -111,7 +113,7 @@ class FirstLayerAtAction(torch.autograd.Function):
                                "one (use the critic unfrozen for a state gradient)")
         (weight,) = ctx.saved_tensors
         # the action's columns of grad @ weight^T, summed over the members the input was shared by
-        return None, torch.bmm(grad, weight[:, ctx.obs_dim:].transpose(1, 2)).sum(0), None, None
+        return None, products.bmm(grad, weight[:, ctx.obs_dim:].transpose(1, 2)).sum(0), None, None
 
 
 class TwinCritic(nn.Module):

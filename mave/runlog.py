@@ -151,8 +151,9 @@ class RunLog:
         atomic_write(self.csv_path, buf.getvalue())
 
 
-def write_config(run_dir: Path, config: dict) -> None:
-    write_meta(run_dir, {"config": config, "versions": package_versions(), "git_commit": git_commit()})
+def write_config(run_dir: Path, config: dict, **extra) -> None:
+    """config.json at a run's start: its config, versions, commit, and what `extra` adds (the products' backend)."""
+    write_meta(run_dir, {"config": config, "versions": package_versions(), "git_commit": git_commit(), **extra})
 
 
 def write_meta(run_dir: Path, meta: dict) -> None:

@@ -109,7 +109,7 @@ def test_sbx_rows_ask_per_task_of_the_like_with_like_pair_only():
     # the page's answer lists the rows with a goal, from the same numbers
     answer = goals(pairs).splitlines()
     assert answer[0] == GOALS_START and answer[-1] == GOALS_END and len(answer) == 4
-    assert answer[1] == "- Hopper-v5: `sac-ref` against `sbx-sac-ref`: 1.04 (>= 1.1: **not met**; measured before 2026-12-16)"
+    assert answer[1] == "- Hopper-v5: `sac-ref` against `sbx-sac-ref`: 1.04 (>= 1.1: **not met**; CPU kind not recorded, measured before 2026-12-16)"
     assert answer[2].startswith("- Humanoid-v5: `sac-ref` against `sbx-sac-ref`: 1.04 (>= 1.0: met;")
 
 
@@ -296,7 +296,7 @@ def test_a_partial_run_replaces_its_rows_and_keeps_the_rest_of_the_record():
     lines = render([], [], Namespace(warmup=5000, steps=500, repeats=2), None, None, later["sbx_controls"])
     assert "Check, Hopper-v5, sbx-sac-ref: the same SBX script in the project's environment ran 101.0" in lines
     text = render(new["pairs"], [], Namespace(warmup=5000, steps=500, repeats=2), None)
-    assert "| Hopper-v5 | mave | 60.0 | sac | 100.0 | 0.60 | time <= 1.9x | met | before 2026-12-16 |" in text
+    assert "| Hopper-v5 | mave | 60.0 | sac | 100.0 | 0.60 | time <= 1.9x | met |  | before 2026-12-16 |" in text
 
 
 def test_model_fit_times_one_capped_fit_and_make_plan_adds_the_fits_at_their_cap(tmp_path, monkeypatch):
@@ -332,3 +332,23 @@ def test_model_fit_times_one_capped_fit_and_make_plan_adds_the_fits_at_their_cap
     assert "cap added on Hopper-v5" in cost.model_fit_note(record)
     again = model_fit.merged(json.loads(record.read_text()), [{**fit, "update_s": 0.02}])
     assert [f["update_s"] for f in again["mbpo_fit"]] == [0.02]  # a task's new fit replaces its old one
+
+
+def test_product_rates_are_kept_per_cpu_kind_and_rendered():
+    from bench import products as bp
+    intel = {"cpu_kind": "GenuineIntel-6-AVX512", "cpu": "Xeon", "date": "d0",
+             "rates": {"s": {"mkl": 150.0, "onednn": 152.0}}}
+    amd = {"cpu_kind": "AuthenticAMD-26-AVX512", "cpu": "EPYC", "date": "d1", "rates": {"s": {"mkl": 80.0, "onednn": 160.0}}}
+    record = bp.merged(bp.merged({"pairs": []}, intel), amd)
+    again = bp.merged(record, {**amd, "date": "d2"})  # a new run on a kind replaces that kind's rates alone
+    assert [m["date"] for m in again["products"]] == ["d0", "d2"] and again["pairs"] == []
+    text = bp.render(again["products"])
+    assert "| AuthenticAMD-26-AVX512 | EPYC | s | 80 | 160 | d2 |" in text and "| 150 | 152 |" in text
+
+
+def test_bench_rows_of_two_cpu_kinds_both_stay():
+    from bench.report import merged
+    row = lambda kind, sps: [{"algo": "sac-ref", "env": "Hopper-v5", "sps": sps, "cpu_kind": kind},  # noqa: E731
+                             {"algo": "sbx-sac-ref", "env": "Hopper-v5", "sps": 100.0, "cpu_kind": kind}]
+    record = merged({"pairs": [row("GenuineIntel-6-AVX512", 115.0)]}, [row("AuthenticAMD-26-AVX512", 66.0)], [], None, [])
+    assert sorted(p[0]["sps"] for p in record["pairs"]) == [66.0, 115.0]

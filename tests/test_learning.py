@@ -31,18 +31,18 @@ def final_returns(folder, n=3):
 
 # compile=default: the whole update compiled must learn as eager does (tests/test_speed.py compares them)
 @pytest.mark.slow
-@pytest.mark.parametrize("compile", ["off", "default"])
-def test_sac_learns_pendulum(tmp_path, compile):
-    sets = SETS + [f"compile={compile}"]
+@pytest.mark.parametrize("compile,matmul", [("off", "mkl"), ("default", "mkl"), ("off", "onednn")])
+def test_sac_learns_pendulum(tmp_path, compile, matmul):
+    sets = SETS + [f"compile={compile}", f"matmul={matmul}"]  # each backend of the products learns
     rows, final = final_returns(run_one("sac", "Pendulum-v1", 0, "smoke", 6000, sets, tmp_path))
     assert float(rows[0]["return_mean"]) < -1000
     assert final > -600
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("compile", ["off", "default"])
-def test_mave_learns_pendulum_through_the_model_target(tmp_path, compile):
-    sets = SETS + ["t1=2000", "std_bound=clamp", f"compile={compile}"]
+@pytest.mark.parametrize("compile,matmul", [("off", "mkl"), ("default", "mkl"), ("off", "onednn")])
+def test_mave_learns_pendulum_through_the_model_target(tmp_path, compile, matmul):
+    sets = SETS + ["t1=2000", "std_bound=clamp", f"compile={compile}", f"matmul={matmul}"]
     rows, final = final_returns(run_one("mave-lin", "Pendulum-v1", 0, "smoke", 6000, sets, tmp_path))
     assert all(float(r["k"]) == 1.0 for r in rows if int(r["step"]) >= 2000)
     assert final > -600

@@ -9,7 +9,8 @@ without them (config.json's `versions.cpu_kind` names the kind that trained a ru
 numbers were made by the code before the speed changes (the buffer's NumPy row writes and
 index_select gathers, the update's loss copies only under CUDA graphs); each AMD kind's by the code
 after them, at a commit where the numbers of the kinds recorded before still matched. To record a
-new kind at such a commit: `python tests/test_numbers.py --record`.
+new kind at such a commit: `python tests/test_numbers.py --record` (and `--record onednn` for the
+eager run on oneDNN's products, mave/products.py, where that backend is the faster).
 """
 import csv
 import sys
@@ -21,7 +22,10 @@ import pytest
 from mave.runlog import COLUMNS, cpu_fields, cpu_kind
 
 DATA = Path(__file__).resolve().parent / "data" / "numbers"
-RUNS = {"sac": ("sac", {}), "mave-eager": ("mave", {"compile": "off"})}
+# the products on MKL, as every run before there was a choice (mave/products.py); a kind whose eager
+# update `auto` puts on oneDNN has that run's numbers too, in <kind>/onednn/
+RUNS = {"sac": ("sac", {"matmul": "mkl"}), "mave-eager": ("mave", {"compile": "off", "matmul": "mkl"})}
+ONEDNN_RUNS = {"mave-eager": ("mave", {"compile": "off", "matmul": "onednn"})}
 UNTIMED = [c for c in COLUMNS if c not in ("wall_time_s", "sps")]
 
 
@@ -31,12 +35,12 @@ def rows(path: Path, keys: list[str] | None = None) -> list[dict]:
     return [{k: row[k] for k in (keys or row)} for row in found]
 
 
-def short_run(name: str, folder: Path) -> list[dict]:
-    """The untimed eval.csv columns of the short run `name` trained into folder."""
+def short_run(name: str, folder: Path, runs: dict = RUNS) -> list[dict]:
+    """The untimed eval.csv columns of the short run `name` of `runs` trained into folder."""
     from baselines.registry import make_run
     from sweeps.spec import build_config
 
-    algo, sets = RUNS[name]
+    algo, sets = runs[name]
     cfg = build_config(algo, "Hopper-v5", seed=0, profile="paper", steps=1500,
                        overrides={"warmup_steps": 500, "eval_interval": 500, "checkpoint_every": 100000,
                                   "eval_episodes": 2, "qbias_episodes": 1, "hidden": 64, "batch_size": 64, **sets})
@@ -73,13 +77,27 @@ def test_short_run_gives_the_recorded_numbers(name, tmp_path):
     assert got == expected
 
 
+@pytest.mark.slow
+@pytest.mark.skipif(not (DATA / KIND / "onednn").is_dir(), reason=f"no oneDNN numbers recorded for this CPU kind ({KIND})")
+@pytest.mark.parametrize("name", sorted(ONEDNN_RUNS))
+def test_short_run_on_onednn_gives_the_recorded_numbers(name, tmp_path):
+    expected = rows(DATA / KIND / "onednn" / f"{name}.csv")
+    got = short_run(name, tmp_path, ONEDNN_RUNS)
+    assert got == expected
+    assert got != rows(DATA / KIND / f"{name}.csv")  # the products ran on oneDNN, not on MKL
+
+
 if __name__ == "__main__":
     out = DATA / KIND
-    if sys.argv[1:] != ["--record"]:
-        sys.exit("usage: python tests/test_numbers.py --record")
+    if sys.argv[1:] == ["--record", "onednn"]:  # a kind's oneDNN numbers, beside its MKL ones
+        out, runs = out / "onednn", ONEDNN_RUNS
+    elif sys.argv[1:] == ["--record"]:
+        runs = RUNS
+    else:
+        sys.exit("usage: python tests/test_numbers.py --record [onednn]")
     if out.exists():
         sys.exit(f"error: {out} exists; numbers of a kind are recorded once")
-    found = {name: short_run(name, Path(tempfile.mkdtemp())) for name in sorted(RUNS)}
+    found = {name: short_run(name, Path(tempfile.mkdtemp()), runs) for name in sorted(runs)}
     out.mkdir(parents=True)
     for name, got in found.items():
         with open(out / f"{name}.csv", "w", newline="") as f:

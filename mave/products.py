@@ -1,0 +1,137 @@
+"""The matrix products of every net: MKL's batched GEMM or oneDNN's, in float32 either way.
+
+On some CPUs MKL runs a float32 GEMM at half the core's width (an AMD EPYC of family 26 with
+AVX-512: about 80 GFLOP/s at 256x256x256 on one core, where oneDNN inside the same torch reaches
+about 160); on Intel it is at width. A run's config key `matmul` names the backend or, as `auto`,
+lets `choose` time the run's own critic shape with each at the start (tens of milliseconds).
+Both are IEEE float32 (oneDNN's default fp32 math mode: no bf16, no tf32 rounding), so they
+differ in the order of their sums alone, in the last digits.
+
+oneDNN's products train the eager update only. The compiled update takes its gradients with
+torch.func.grad, and torch 2.13's torch.compile drops an autograd.Function's own backward under
+torch.func.grad and differentiates its forward's primitives instead (pytorch/pytorch#193279),
+which for oneDNN's linear gives wrong gradients without an error (measured: the first layer's).
+So a compiled run keeps MKL (mave/config.py refuses compile with matmul=onednn).
+
+The backend is one setting of the process, as torch's thread count is: a run sets it before it
+builds its nets (`use`).
+"""
+from __future__ import annotations
+
+import contextlib
+import functools
+import time
+
+import torch
+
+BACKENDS = ("mkl", "onednn")
+_backend = "mkl"  # the products' backend before any run chose one: what every run used before there was a choice
+
+
+def backend() -> str:
+    return _backend
+
+
+def use(name: str) -> None:
+    """Every later product runs on backend `name`."""
+    global _backend
+    if name not in BACKENDS:
+        raise ValueError(f"unknown matmul backend '{name}'; choose one of: {', '.join(BACKENDS)}")
+    _backend = name
+
+
+@contextlib.contextmanager
+def using(name: str):
+    """Backend `name` inside the block, the one before it after (tests, benchmarks)."""
+    before = _backend
+    use(name)
+    try:
+        yield
+    finally:
+        use(before)
+
+
+def _linear(x: torch.Tensor, weight_t: torch.Tensor, bias: torch.Tensor | None) -> torch.Tensor:
+    """x @ weight_t^T (+ bias) by oneDNN on dense tensors: torch's own entry point, no layout conversion."""
+    return torch.ops.mkldnn._linear_pointwise(x, weight_t, bias, "none", [], "")
+
+
+def _members_bmm(x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
+    return torch.stack([_linear(x[e].contiguous(), w[e].t(), None) for e in range(w.shape[0])])
+
+
+def _members_baddbmm(b: torch.Tensor, x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
+    return torch.stack([_linear(x[e].contiguous(), w[e].t(), b[e, 0]) for e in range(w.shape[0])])
+
+
+class OneDNNAffine(torch.autograd.Function):
+    """b + x @ w for E members by oneDNN, forward and backward: x (E, B, in), w (E, in, out), b (E, 1, out)."""
+
+    @staticmethod
+    def forward(b, x, w):
+        return _members_baddbmm(b, x, w)
+
+    @staticmethod
+    def setup_context(ctx, inputs, output):
+        _, x, w = inputs
+        ctx.save_for_backward(x, w)
+
+    @staticmethod
+    def backward(ctx, grad):
+        """grad_b: the batch's sum of grad; grad_x = grad w^T; grad_w = x^T grad. Like baddbmm's, it
+        needs the inputs alone, so the ReLU after a layer may work in place."""
+        x, w = ctx.saved_tensors
+        grad_b = grad.sum(1, keepdim=True)
+        grad_x = _members_bmm(grad, w.transpose(1, 2))
+        grad_w = _members_bmm(x.transpose(1, 2), grad)
+        return grad_b, grad_x, grad_w
+
+
+def baddbmm(b: torch.Tensor, x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
+    """b + x @ w for E members on the chosen backend: x (E, B, in), w (E, in, out), b (E, 1, out)."""
+    return OneDNNAffine.apply(b, x, w) if _backend == "onednn" else torch.baddbmm(b, x, w)
+
+
+def bmm(x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
+    """x @ w for E members on the chosen backend, outside autograd (inside a backward of our own)."""
+    return _members_bmm(x, w) if _backend == "onednn" else torch.bmm(x, w)
+
+
+def product_rates(members: int, batch: int, fan_in: int, fan_out: int, names=BACKENDS,
+                  rounds: int = 5, seconds: float = 0.005) -> dict[str, float]:
+    """GFLOP/s of one layer's forward and backward products, (members, batch, fan_in) by
+    (members, fan_in, fan_out), on each backend of `names`: the best of `rounds` timings of about
+    `seconds` each, the backends taking turns so that a change in the machine's load falls on all."""
+    x = torch.randn(members, batch, fan_in, requires_grad=True)
+    w = torch.randn(members, fan_in, fan_out, requires_grad=True)
+    b = torch.randn(members, 1, fan_out, requires_grad=True)
+    g = torch.randn(members, batch, fan_out)
+
+    def timed(name: str, reps: int) -> float:
+        with using(name):
+            start = time.perf_counter()
+            for _ in range(reps):
+                torch.autograd.grad(baddbmm(b, x, w), (x, w, b), g)
+            return max(time.perf_counter() - start, 1e-9) / reps
+    for name in names:  # oneDNN builds its kernels at the first call of a shape
+        timed(name, 3)
+    reps = {name: max(1, int(seconds / timed(name, 1))) for name in names}
+    best = {name: float("inf") for name in names}
+    for _ in range(rounds):
+        for name in names:
+            best[name] = min(best[name], timed(name, reps[name]))
+    flops = 3 * 2 * members * batch * fan_in * fan_out  # forward, grad_x, grad_w
+    return {name: flops / best[name] / 1e9 for name in names}
+
+
+MARGIN = 1.2  # oneDNN only where it is clearly faster: where the two are level (Intel), MKL stays, whatever the noise
+
+
+@functools.cache
+def choose(members: int, batch: int, hidden: int) -> tuple[str, dict[str, float]]:
+    """The backend for a run whose largest product is its twin critics' hidden layer, (members,
+    batch, hidden) by (members, hidden, hidden): oneDNN where it runs that at MARGIN times MKL's
+    rate or more, else MKL; and each one's GFLOP/s. Timed once a process for each shape, so the runs
+    of one process (a sweep's worker, a test) agree on it."""
+    rates = {name: round(rate, 1) for name, rate in product_rates(members, batch, hidden, hidden).items()}
+    return ("onednn" if rates["onednn"] >= MARGIN * rates["mkl"] else "mkl"), rates

@@ -1,0 +1,119 @@
+"""The products' backends (mave/products.py): oneDNN's gradients are MKL's within float32 rounding on
+the update's shapes, a run records the backend it chose and keeps it when it resumes."""
+import json
+
+import pytest
+import torch
+
+from mave import products
+from mave.config import Config
+from mave.loop import matmul_backend
+from mave.nets import BatchedMLP, GaussianPolicy, TwinCritic
+
+
+def values_and_grads(name: str, net, inputs: list[torch.Tensor], forward):
+    with products.using(name):
+        out = forward(net, *inputs)
+        weights = torch.randn(out.shape, generator=torch.Generator().manual_seed(1))
+        grads = torch.autograd.grad((out * weights).sum(), [*net.parameters(), *inputs], allow_unused=True)
+    return out.detach(), grads
+
+
+# the update's shapes: Hopper-v5's and Humanoid-v5's twin critics at Table 1's 256 units and batch 256
+# (and the frozen critic the actor's loss differentiates at the action), the two-net policy, an
+# MBPO-sized ensemble of 7 members
+CASES = {
+    "critic-hopper": (lambda: TwinCritic(11, 3, 256), [(256, 11), (256, 3)], lambda n, s, a: n(s, a)),
+    "critic-humanoid": (lambda: TwinCritic(348, 17, 256), [(256, 348), (256, 17)], lambda n, s, a: n(s, a)),
+    "critic-frozen": (lambda: TwinCritic(11, 3, 256), [(256, 11), (256, 3)],
+                      lambda n, s, a: n(s.detach(), a, frozen=True)),
+    "policy": (lambda: GaussianPolicy(11, 3, 256), [(256, 11)], lambda n, s: torch.cat(n.distribution(s), -1)),
+    "ensemble": (lambda: BatchedMLP(7, 14, 22, 200, depth=4), [(7, 256, 14)], lambda n, x: n(x)),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_onednn_values_and_gradients_are_mkls_within_float32_rounding(case):
+    make, shapes, forward = CASES[case]
+    torch.manual_seed(0)
+    net = make()
+    inputs = [torch.randn(*shape, requires_grad=True) for shape in shapes]
+    (mkl_out, mkl_grads), (dnn_out, dnn_grads) = (values_and_grads(n, net, inputs, forward) for n in products.BACKENDS)
+    torch.testing.assert_close(dnn_out, mkl_out, rtol=1e-5, atol=1e-5)
+    given = [(m, d) for m, d in zip(mkl_grads, dnn_grads) if m is not None or d is not None]
+    # every weight and input (the frozen critic: its action alone, as the actor's loss takes it)
+    assert len(given) == (1 if case == "critic-frozen" else len(list(net.parameters())) + len(inputs))
+    for m, d in given:
+        assert m is not None and d is not None
+        scale = m.abs().max().clamp_min(1e-6)
+        assert ((d - m).abs().max() / scale).item() < 1e-5
+    assert products.backend() == "mkl"  # `using` gives the setting back
+
+
+def test_onednn_product_is_not_mkls_by_accident():
+    """The backend switch reaches the product: oneDNN's sums round differently from MKL's somewhere."""
+    torch.manual_seed(0)
+    x, w, b = torch.randn(2, 256, 256), torch.randn(2, 256, 256), torch.randn(2, 1, 256)
+    with products.using("onednn"):
+        dnn = products.baddbmm(b, x, w)
+    assert not torch.equal(dnn, torch.baddbmm(b, x, w))
+    torch.testing.assert_close(dnn, torch.baddbmm(b, x, w), rtol=1e-5, atol=1e-4)
+
+
+def test_choose_takes_onednn_only_at_its_margin(monkeypatch):
+    for rates, want in (({"mkl": 80.0, "onednn": 160.0}, "onednn"), ({"mkl": 80.0, "onednn": 90.0}, "mkl"),
+                        ({"mkl": 150.0, "onednn": 140.0}, "mkl")):
+        products.choose.cache_clear()
+        monkeypatch.setattr(products, "product_rates", lambda *a, rates=rates, **k: rates)
+        assert products.choose(2, 256, 256) == (want, rates)
+    products.choose.cache_clear()
+
+
+def test_product_rates_times_each_backend():
+    rates = products.product_rates(2, 64, 64, 64, rounds=2, seconds=0.001)
+    assert set(rates) == set(products.BACKENDS) and all(r > 0.1 for r in rates.values())
+
+
+def test_a_run_keeps_its_backend_when_it_resumes(tmp_path):
+    cfg = Config(matmul="onednn")
+    assert matmul_backend(cfg, tmp_path, resuming=False) == {"backend": "onednn", "chosen_by": "config key matmul"}
+    assert matmul_backend(Config(matmul="auto", device="cuda"), tmp_path, resuming=False)["backend"] == "mkl"
+    # a run started before there was a choice ran on MKL, and resumes on it whatever the config says
+    (tmp_path / "config.json").write_text(json.dumps({"config": {}}))
+    assert matmul_backend(cfg, tmp_path, resuming=True)["backend"] == "mkl"
+    (tmp_path / "config.json").write_text(json.dumps({"config": {}, "matmul": {"backend": "onednn"}}))
+    assert matmul_backend(Config(matmul="mkl"), tmp_path, resuming=True)["backend"] == "onednn"
+
+
+def test_the_compiled_update_keeps_mkl(tmp_path):
+    """torch 2.13's compile drops a custom backward under torch.func.grad (mave/products.py): asked for
+    oneDNN, a compiled run is refused before anything is written; `auto` gives it MKL untimed."""
+    from mave.errors import ConfigError
+    from sweeps.spec import build_config
+    with pytest.raises(ConfigError, match="matmul=onednn trains the eager update only"):
+        build_config("sac", "Hopper-v5", 0, "paper", overrides={"matmul": "onednn"})
+    cfg = build_config("sac", "Hopper-v5", 0, "paper")
+    assert cfg.compile != "off" and matmul_backend(cfg, tmp_path, resuming=False)["backend"] == "mkl"
+    assert build_config("sac", "Hopper-v5", 0, "paper", overrides={"matmul": "onednn", "compile": "off"}).matmul == "onednn"
+
+
+def test_unknown_backend_is_refused():
+    from mave.config import resolve
+    from mave.errors import ConfigError
+    with pytest.raises(ConfigError, match="matmul"):
+        resolve({"matmul": "blas"})
+    with pytest.raises(ValueError, match="unknown matmul backend"):
+        products.use("blas")
+
+
+def test_a_run_records_its_backend_in_config_json_and_its_log(tmp_path, capsys):
+    from sweeps.cli import run_one
+    folder = run_one("sac", "Pendulum-v1", 0, "smoke", 300, ["matmul=onednn", "warmup_steps=100"], tmp_path)
+    meta = json.loads((folder / "config.json").read_text())
+    assert meta["matmul"] == {"backend": "onednn", "chosen_by": "config key matmul"}
+    assert "matmul: onednn (config key matmul)" in capsys.readouterr().out  # a sweep's run.log holds stdout
+    products.choose.cache_clear()
+    auto = run_one("sac", "Pendulum-v1", 1, "smoke", 300, ["warmup_steps=100", "compile=off"], tmp_path)
+    chosen = json.loads((auto / "config.json").read_text())["matmul"]
+    assert chosen["backend"] in products.BACKENDS and set(chosen["gflops"]) == set(products.BACKENDS)
+    assert chosen["chosen_by"].startswith("timing")

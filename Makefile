@@ -118,6 +118,8 @@ EVIDENCE_PROFILE = $(if $(filter command line environment,$(origin PROFILE)),$(P
 evidence: install
 	-@$(VENV)/bin/mave sweep evidence --profile "$(EVIDENCE_PROFILE)" $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)"
 	@$(PY) -c "from analysis.load import copy_record; print(copy_record('$(RESULTS)', '$(EVIDENCE)', '$(EVIDENCE_PROFILE)', done_only=True), 'finished runs in $(EVIDENCE)')"
+	@for g in figure2 ablations; do $(VENV)/bin/mave plan --grid $$g --profile "$(EVIDENCE_PROFILE)" --seeds 0 --jobs 1 \
+		--results "$(EVIDENCE)" --costs "$(EVIDENCE)/$(EVIDENCE_PROFILE)/plan_costs.csv" >/dev/null; done
 	@$(PY) -m analysis --results "$(EVIDENCE)" --figures "$(RECORD_FIGURES)/$(EVIDENCE_PROFILE)" --profile "$(EVIDENCE_PROFILE)"
 	@$(PY) -m analysis.claims --results "$(EVIDENCE)" --doc docs/CLAIMS.md --bench docs/BENCHMARKS.json
 

@@ -321,11 +321,23 @@ def cost_claim(claim: Claim, bench: dict | None) -> list[dict]:
 
 
 def read_plan(path: Path = GRID) -> dict:
-    """The comparisons the evidence grid named before their runs: `primary` (a family, one level)
-    and `secondary` (each with its own seeds where it names them)."""
+    """The comparisons the evidence grid named before their runs: the primary families (`primary`,
+    `primary_2`: each one level, Holm over its own comparisons) and `secondary` (each with its own
+    seeds where it names them)."""
     grid = yaml.safe_load(Path(path).read_text()) or {}
     return {"primary": grid.get("primary") or {"level": 0.05, "comparisons": []},
+            **{key: grid[key] for key in FAMILIES[1:] if grid.get(key)},
             "secondary": grid.get("secondary") or [], "planned": planned_runs(grid)}
+
+
+# the primary families, each Holm-corrected on its own: the grid's keys and the label of their rows
+FAMILIES = ("primary", "primary_2")
+FAMILY_LABELS = {"primary": "primary", "primary_2": "primary 2"}
+
+
+def families(plan: dict | None) -> list[str]:
+    """The keys of `plan`'s primary families that name comparisons, in the grid's order."""
+    return [key for key in FAMILIES if ((plan or {}).get(key) or {}).get("comparisons")]
 
 
 FIXED = " (fixed before its runs)"  # a planned secondary row's words; its `_fixed` key keeps it out of the primary family
@@ -356,11 +368,11 @@ def planned_row(claim: Claim, runs: pd.DataFrame, planned: dict, other: dict | N
     return out
 
 
-def primary_family(runs: pd.DataFrame, plan: dict | None) -> pd.DataFrame:
-    """The primary family: each comparison's Welch test on the final return, Holm-corrected at the
-    family's level over all of its comparisons (those without enough runs count in its size and
-    decide nothing), with what would decide the rest."""
-    family = (plan or {}).get("primary") or {}
+def primary_family(runs: pd.DataFrame, plan: dict | None, key: str = "primary") -> pd.DataFrame:
+    """The primary family `key` of `plan`: each comparison's Welch test on the final return,
+    Holm-corrected at the family's level over all of its comparisons (those without enough runs
+    count in its size and decide nothing), with what would decide the rest."""
+    family = (plan or {}).get(key) or {}
     comparisons, level = family.get("comparisons") or [], float(family.get("level", 0.05))
     planned = (plan or {}).get("planned") or {}
     rows = []
@@ -394,12 +406,11 @@ def primary_family(runs: pd.DataFrame, plan: dict | None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def mark_family(table: pd.DataFrame, family: pd.DataFrame) -> pd.DataFrame:
-    """Each row's family; a primary row takes the family's Holm-corrected verdict. Rows are matched
-    by their keys (claims_table's `_claim`, `_arms`, `_fixed`), never by their words."""
+def mark_family(table: pd.DataFrame, family: pd.DataFrame, label: str = "primary") -> pd.DataFrame:
+    """The rows of one primary family take its label and its Holm-corrected verdicts. Rows are
+    matched by their keys (claims_table's `_claim`, `_arms`, `_fixed`), never by their words."""
     table = table.copy()
-    table.insert(0, "family", "secondary (exploratory)")
-    primary = f"primary (Holm, {len(family)} tests)"
+    primary = f"{label} (Holm, {len(family)} tests)"
     for _, f in family.iterrows():
         hit = ((table["_claim"] == "1") & ~table["_fixed"] & (table["task"] == f["task"])
                & table["_arms"].map(lambda arms: arms == (f["MAVE"], f["SAC"])))
@@ -535,7 +546,10 @@ def claims_table(runs: pd.DataFrame, bench: dict | None,
         return table
     table["_order"] = table["claim"].str.split(".").str[0].map(order)
     table = table.sort_values("_order", kind="stable").drop(columns="_order").reset_index(drop=True)
-    table = mark_family(table, primary_family(runs, plan)) if plan else table
+    if plan:
+        table.insert(0, "family", "secondary (exploratory)")
+    for key in families(plan):
+        table = mark_family(table, primary_family(runs, plan, key), FAMILY_LABELS[key])
     return table.drop(columns=[c for c in table if c.startswith("_")])
 
 
@@ -561,9 +575,8 @@ def verdict_kind(v: str) -> str:
     return v.replace("undecided: ", "").split(":")[0].strip()
 
 
-def answer_section(family: pd.DataFrame, table: pd.DataFrame, level: float) -> str:
-    """The page's first screen: the primary family's verdicts, what else is decided, what would
-    decide the rest."""
+def shown_family(family: pd.DataFrame) -> pd.DataFrame:
+    """A family's table as the page prints it."""
     shown = family.copy()
     if not shown.empty:
         shown["Welch 95%"] = shown["Welch 95%"].map(lambda t: "" if np.isnan(t[0]) else f"[{t[0]:.0f}, {t[1]:.0f}]")
@@ -571,15 +584,39 @@ def answer_section(family: pd.DataFrame, table: pd.DataFrame, level: float) -> s
             shown[col] = shown[col].map(lambda v: "" if np.isnan(v) else f"{v:,.0f}")
         for col in ("p", "Holm p"):
             shown[col] = shown[col].map(lambda v: "" if np.isnan(v) else f"{v:.3g}")
+    return shown
+
+
+def family_words(key: str, spec: dict, family: pd.DataFrame) -> str:
+    """A primary family's heading: what it tests, when it was fixed and what the record held then
+    (the grid's `fixed`), and, where the grid states it, what it can detect."""
+    tasks = list(dict.fromkeys(c["task"] for c in spec.get("comparisons", [])))
+    fixed = f", fixed {spec['fixed']}" if spec.get("fixed") else ""
+    level = float(spec.get("level", 0.05))
+    head = ("**Does MAVE beat SAC?** The primary comparison" if key == FAMILIES[0] else
+            f"**And on {', '.join(tasks[:-1])} and {tasks[-1]}?** The second primary comparison" if len(tasks) > 1 else
+            f"**And on {tasks[0]}?** The second primary comparison")
+    words = (f"{head}{fixed}: MAVE's final return against SAC's per task and policy at 100k steps, Welch's test, "
+             f"Holm-corrected over its {len(family)} tests at a family-wise {level:.0%}")
+    if spec.get("detectable_sd"):
+        words += (f"; at {spec['runs_per_arm']} runs an arm it finds, with 80% power at Holm's smallest level, a "
+                  f"difference of {spec['detectable_sd']} times the arms' standard deviation (Welch's test by "
+                  "Monte Carlo, normal final returns with a common sd)")
+    return words + "."
+
+
+def answer_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dict) -> str:
+    """The page's first screen: each primary family's verdicts, what else is decided, what would
+    decide the rest."""
     decided = table[(table["family"] == "secondary (exploratory)")
                     & table["verdict"].isin(["reproduced", "contradicted"])] if not table.empty else table
-    lines = [ANSWER_BEGIN, "",
-             f"**Does MAVE beat SAC?** The primary comparison, fixed before its runs: MAVE's final return against "
-             f"SAC's per task and policy at 100k steps, Welch's test, Holm-corrected over its {len(family)} tests "
-             f"at a family-wise {level:.0%}.", "",
-             markdown(shown) if not shown.empty else "(no primary comparison has runs yet)", "",
-             "**What else is decided** (secondary rows, each at an uncorrected 5%: exploratory, so about one in "
-             "twenty of the rows tested would be decided by chance alone):", ""]
+    lines = [ANSWER_BEGIN, ""]
+    for key, family in fams.items():
+        shown = shown_family(family)
+        lines += [family_words(key, plan.get(key) or {}, family), "",
+                  markdown(shown) if not shown.empty else "(no primary comparison has runs yet)", ""]
+    lines += ["**What else is decided** (secondary rows, each at an uncorrected 5%: exploratory, so about one in "
+              "twenty of the rows tested would be decided by chance alone):", ""]
     if decided is None or decided.empty:
         lines.append("- nothing")
     for _, r in (decided.iterrows() if decided is not None else []):
@@ -610,7 +647,7 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
                 other_tables += ["", f"Every complete run of profile `{name}`:", "",
                                  markdown(run_table(longer, other[name], results, name))]
     table = claims_table(runs, bench, ran, plan, other)
-    family = primary_family(runs, plan) if not runs.empty else pd.DataFrame()
+    fams = {key: primary_family(runs, plan, key) for key in families(plan)} if not runs.empty else {}
     states = (df.drop_duplicates(["algo", "env", "seed"]).groupby("status").size().to_dict()
               if not df.empty else {})
     counts = arm_summary(runs) if not runs.empty else pd.DataFrame()
@@ -648,9 +685,8 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
             markdown(bounds) if not bounds.empty else "(none)", "", END]
     runs_text = [RUNS_BEGIN, "", f"Every complete run of profile `{PROFILE}` ({PLATEAU_WORDS}; the curves are in the figures):", "",
                  markdown(per_run_rows) if not per_run_rows.empty else "(none)", *other_tables, "", RUNS_END]
-    level = float(((plan or {}).get("primary") or {}).get("level", 0.05))
-    return {"answer": answer_section(family, table, level), "claims": "\n".join(text),
-            "runs": "\n".join(runs_text), "readme": readme_section(family, table)}, table
+    return {"answer": answer_section(fams, table, plan), "claims": "\n".join(text),
+            "runs": "\n".join(runs_text), "readme": readme_section(fams, table)}, table
 
 
 MARKERS = {"answer": (ANSWER_BEGIN, ANSWER_END), "claims": (BEGIN, END), "runs": (RUNS_BEGIN, RUNS_END)}
@@ -665,15 +701,19 @@ def decided_words(r: pd.Series) -> str:
     return f"claim {r['claim'].split('.')[0]} on {r['task']}{budget} ({arms}): {r['verdict']}"
 
 
-def readme_section(family: pd.DataFrame, table: pd.DataFrame) -> str:
+def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame) -> str:
     """The README's evidence bullets, from the same tables as the claims page's first screen."""
-    lines = [README_BEGIN, "**Does MAVE beat SAC?** At 100k steps, the primary comparison of "
-             f"[docs/CLAIMS.md](docs/CLAIMS.md) (Welch's test, Holm-corrected over its {len(family)} rows):"]
-    for _, r in family.iterrows():
-        mave, sac = r["MAVE's mean"], r["SAC's mean"]
-        lines.append(f"- {r['task']}, {r['policy']}: not run yet." if np.isnan(mave) else
-                     f"- {r['task']}, {r['policy']}: `{r['MAVE']}` {mave:,.0f} against `{r['SAC']}` {sac:,.0f} "
-                     f"({r['runs']} runs): {r['verdict']}.")
+    lines = [README_BEGIN]
+    for key, family in fams.items():
+        which = "the primary comparison" if key == FAMILIES[0] else "the second primary comparison"
+        lines.append(("**Does MAVE beat SAC?** At 100k steps, " if key == FAMILIES[0] else "At 100k steps, ")
+                     + f"{which} of [docs/CLAIMS.md](docs/CLAIMS.md) (Welch's test, Holm-corrected over its "
+                     f"{len(family)} rows):")
+        for _, r in family.iterrows():
+            mave, sac = r["MAVE's mean"], r["SAC's mean"]
+            lines.append(f"- {r['task']}, {r['policy']}: not run yet." if np.isnan(mave) or np.isnan(sac) else
+                         f"- {r['task']}, {r['policy']}: `{r['MAVE']}` {mave:,.0f} against `{r['SAC']}` {sac:,.0f} "
+                         f"({r['runs']} runs): {r['verdict']}.")
     decided = table[(table["family"] == "secondary (exploratory)") & table["verdict"].isin(["reproduced", "contradicted"])]
     words = [decided_words(r) for _, r in decided.iterrows()]
     lines.append(f"- Secondary rows decided (exploratory, uncorrected): {len(decided)}"

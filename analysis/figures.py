@@ -32,6 +32,7 @@ EVIDENCE_FIGURE2 = ["mave-lin", "mave", "mave-offline-mid", "sac", "sac-offline-
 EVIDENCE_PROBES = ["sac", "mave-lin", "sac-squashed", "mave-lin-squashed", "mave-lin-slow", "mave-lin-abar-noise",
                    "sac-noise-var", "mave-lin-noise-var"]
 EVIDENCE_MECHANISM = ["mave-lin", "mave-lin-squashed", "mave", "sac", "sac-squashed"]
+EVIDENCE_FIGURE4 = ["mave-lin", "mave-lin-r", "mave-lin-p", "mave-lin-q", "mave"]  # the ablations of the mave-lin family (6.1)
 READINGS = "solid: k = t/T1 (mave-lin); dashed: k = 1 - eta^t, the literal Table 1 reading (mave)"
 # Okabe & Ito (2008); algorithms that never share a figure may share a colour
 OKABE_ITO = {"vermillion": "#D55E00", "orange": "#E69F00", "blue": "#0072B2", "green": "#009E73",
@@ -115,13 +116,32 @@ def seed_band(runs: pd.DataFrame, value: str = "return_mean") -> pd.DataFrame:
                          "n": n})
 
 
-def panel_tasks(df: pd.DataFrame, algos: list[str] | None = None, profile: str = "") -> list[str]:
-    """The paper's five tasks in its order, then any other task; only those with runs of
-    `algos`, except in the paper profile, which always shows the paper's five."""
+def panel_tasks(df: pd.DataFrame, algos: list[str] | None = None, profile: str = "",
+                five: bool = False) -> list[str]:
+    """The paper's five tasks in its order, then any other task with runs of `algos`. With `five`
+    (Figures 2 and 4) or in the paper profile, all five, a task without runs an empty panel that
+    says so; else only the tasks with runs."""
     present = set(df["env"]) if algos is None else set(df[df["algo"].isin(algos)]["env"])
-    if profile == "paper":
-        return TASKS + sorted(present - set(TASKS))
-    return [t for t in TASKS if t in present] + sorted(present - set(TASKS))
+    shown = TASKS if five or profile == "paper" else [t for t in TASKS if t in present]
+    return shown + sorted(present - set(TASKS))
+
+
+def panel_letter(env: str, tasks: list[str]) -> str:
+    """The paper's lettering: (a) Ant ... (e) Humanoid whatever else is shown; other tasks after (e)."""
+    others = [t for t in tasks if t not in TASKS]
+    return chr(97 + (TASKS.index(env) if env in TASKS else len(TASKS) + others.index(env)))
+
+
+def not_run_words(algos: list[str], env: str, costs: dict[tuple[str, str], float] | None = None,
+                  width: int = 40) -> str:
+    """The panel's note of its curves that have no run on `env`, with one run's core-hours by make
+    plan where the record has them: "not run (core-hours a run by make plan): mbpo 7, td3 0.13, sac-ref",
+    wrapped to the panel."""
+    import textwrap
+    costs = costs or {}
+    names = [a + (f" {costs[(a, env)]:.2g}" if (a, env) in costs else "") for a in algos]
+    head = "not run (core-hours a run by make plan): " if any((a, env) in costs for a in algos) else "not run: "
+    return textwrap.fill(head + ", ".join(names), width) if names else ""
 
 
 def run_t1(runs: pd.DataFrame) -> float | None:
@@ -141,18 +161,21 @@ def offline_part(runs: pd.DataFrame) -> tuple[pd.DataFrame, float | None]:
 
 
 def draw_panel(ax, df: pd.DataFrame, env: str, algos: list[str], value: str = "return_mean",
-               spread: str = "sd", smooth: int = 1) -> list[tuple[Line2D, str, str, str]]:
+               spread: str = "sd", smooth: int = 1, costs: dict[tuple[str, str], float] | None = None,
+               name_missing: bool = False) -> list[tuple[Line2D, str, str, str]]:
     """One task's curves; returns (handle, name, n words, env) for the shared legend. The band is +/- one sd,
-    or with spread="range" the seeds' min-max (for log scales, where mean - sd can fall below 0)."""
+    or with spread="range" the seeds' min-max (for log scales, where mean - sd can fall below 0). With
+    `name_missing`, the curves without a run on this task are named in the panel (with their `costs`)."""
     ax.set_title(env)
     ax.set_xlabel("time step")
     ax.xaxis.set_major_locator(MaxNLocator(4, steps=[1, 2, 2.5, 5, 10]))
     ax.xaxis.set_major_formatter(FuncFormatter(step_label))
     here = df[df["env"] == env]
-    handles, t1_marked = [], False
+    handles, t1_marked, missing = [], False, []
     for algo in algos:
         runs = here[here["algo"] == algo]
         if runs.empty:
+            missing.append(algo)
             continue
         t1 = run_t1(runs) if algo.startswith("mave") else None
         if algo.endswith("-offline"):
@@ -182,7 +205,11 @@ def draw_panel(ax, df: pd.DataFrame, env: str, algos: list[str], value: str = "r
             t1_marked = True
         handles.append((line, LABELS.get(algo, algo), counts, env))
     if not handles:
-        ax.text(0.5, 0.5, "no runs", transform=ax.transAxes, ha="center", va="center", color="gray")
+        ax.text(0.5, 0.3, "no runs", transform=ax.transAxes, ha="center", va="center", color="gray")
+    if name_missing and missing:  # never silently absent: the panel names what it has no run of
+        ax.text(0.03, 0.97, not_run_words(missing, env, costs), transform=ax.transAxes, ha="left", va="top",
+                color="dimgray", fontsize=6.5, bbox={"facecolor": "white", "alpha": 0.85, "lw": 0, "pad": 1.5},
+                zorder=5)
     return handles
 
 
@@ -239,15 +266,17 @@ def panel_size(tasks: list[str]) -> tuple[float, float]:
 
 
 def return_figure(df: pd.DataFrame, algos: list[str], title: str, out: Path, name: str,
-                  profile: str = "", smooth: int = 1) -> list[Path]:
-    """Average return against time step per task, in one row of panels with a shared legend."""
-    tasks = panel_tasks(df, algos, profile) or TASKS[:1]
+                  profile: str = "", smooth: int = 1, five: bool = False,
+                  costs: dict[tuple[str, str], float] | None = None) -> list[Path]:
+    """Average return against time step per task, in one row of panels with a shared legend. With
+    `five` (Figures 2 and 4): the paper's five panels, each naming the curves it has no run of."""
+    tasks = panel_tasks(df, algos, profile, five) or TASKS[:1]
     width, height = panel_size(tasks)
     fig, axes = plt.subplots(1, len(tasks), figsize=(width * len(tasks) + 0.6, height), squeeze=False)
     handles = []
-    for i, (ax, env) in enumerate(zip(axes[0], tasks)):
-        handles += draw_panel(ax, df, env, algos, smooth=smooth)
-        ax.set_title(f"({chr(97 + i)}) {env}")
+    for ax, env in zip(axes[0], tasks):
+        handles += draw_panel(ax, df, env, algos, smooth=smooth, costs=costs, name_missing=five)
+        ax.set_title(f"({panel_letter(env, tasks)}) {env}")
     axes[0][0].set_ylabel("average return")
     bottom = shared_legend(fig, handles)
     fig.suptitle(f"{title}\n{band_words(df[df['algo'].isin(algos)], smooth)}", fontsize=10)
@@ -255,9 +284,10 @@ def return_figure(df: pd.DataFrame, algos: list[str], title: str, out: Path, nam
     return save(fig, out, name)
 
 
-def figure2(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -> list[Path]:
+def figure2(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1,
+            costs: dict[tuple[str, str], float] | None = None) -> list[Path]:
     return return_figure(df, FIGURE2, f"Figure 2: MAVE against the baselines ({profile or 'all'} profile)\n"
-                         + READINGS, out, "figure2", profile, smooth)
+                         + READINGS, out, "figure2", profile, smooth, five=True, costs=costs)
 
 
 def figure2_ref(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -> list[Path]:
@@ -265,9 +295,10 @@ def figure2_ref(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1)
                          + READINGS, out, "figure2-ref", profile, smooth)
 
 
-def figure4(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1) -> list[Path]:
-    return return_figure(df, FIGURE4, f"Figure 4: ablations ({profile or 'all'} profile)\n" + READINGS,
-                         out, "figure4", profile, smooth)
+def figure4(df: pd.DataFrame, out: Path, profile: str = "", smooth: int = 1,
+            algos: list[str] = FIGURE4, costs: dict[tuple[str, str], float] | None = None) -> list[Path]:
+    return return_figure(df, algos, f"Figure 4: ablations ({profile or 'all'} profile)\n" + READINGS,
+                         out, "figure4", profile, smooth, five=True, costs=costs)
 
 
 def fraction_words(runs: pd.DataFrame) -> str:
@@ -302,16 +333,17 @@ def t1_words(df: pd.DataFrame) -> str:
     return words + (f"; the off-line arms stop interacting at {stopped}" if stopped else "")
 
 
-def evidence_figures(df: pd.DataFrame, out: Path, profile: str = "evidence", smooth: int = 1) -> list[Path]:
+def evidence_figures(df: pd.DataFrame, out: Path, profile: str = "evidence", smooth: int = 1,
+                     costs: dict[tuple[str, str], float] | None = None) -> list[Path]:
     """The evidence profile's figures: Figure 2's layout over its arms, the probes of MAVE's
-    plateau, Figure 4 and the mechanism with both policies."""
+    plateau, Figure 4 and the mechanism with both policies; `costs` words the curves not run."""
     words = t1_words(df)
     budget = f"{int(df['step'].max()) // 1000}k steps" if not df.empty else "its budget"
     return (return_figure(df, EVIDENCE_FIGURE2, f"Figure 2's layout at {budget} ({profile} profile)\n{words}",
-                          out, "figure2", profile, smooth)
+                          out, "figure2", profile, smooth, five=True, costs=costs)
             + return_figure(df, EVIDENCE_PROBES, f"MAVE's plateau at k = 1: the policy, a slow k, noise on a_bar, the noise's reading "
                             f"({profile} profile)\ndotted: standard SAC's squashed policy", out, "probes", profile, smooth)
-            + figure4(df, out, profile, smooth)
+            + figure4(df, out, profile, smooth, EVIDENCE_FIGURE4, costs)
             + mechanism(df, out, profile, smooth, EVIDENCE_MECHANISM))
 
 

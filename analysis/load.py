@@ -215,6 +215,19 @@ def versions_words(results: Path) -> str:
     return ", ".join(parts) or "not recorded"
 
 
+COSTS_FILE = "plan_costs.csv"  # `mave plan --costs`: one run's core-hours per (algorithm, task)
+
+
+def read_costs(results: Path, profile: str) -> dict[tuple[str, str], float]:
+    """One run's core-hours by make plan per (algorithm, task), which a figure names beside a curve
+    it has no run of: <results>/<profile>/plan_costs.csv where `mave plan --costs` wrote one, else empty."""
+    path = Path(results) / profile / COSTS_FILE
+    if not path.exists():
+        return {}
+    costs = pd.read_csv(path).dropna(subset=["core_hours_a_run"])
+    return {(r.algo, r.env): float(r.core_hours_a_run) for r in costs.itertuples()}
+
+
 def profiles_present(results: Path) -> list[str]:
     """The profiles of the runs below `results`, as `run_identity` reads them."""
     found = {run_identity(p, results) for p in Path(results).rglob("eval.csv")}

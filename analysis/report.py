@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from . import figures, stats
-from .load import complete_runs, load_runs, profiles_present
+from .load import complete_runs, load_runs, profiles_present, read_costs
 from .pages import markdown
 
 
@@ -87,12 +87,13 @@ def render_all(results: Path, out: Path, profile: str | None = None,
     profile = choose_profile(results, profile)
     df = load_runs(results, profile, strict=True)
     if profile.startswith("evidence"):  # its own arms (sweeps/grids/evidence.yaml), at 100k or 300k
-        written = figures.evidence_figures(df, out, profile, smooth)
+        written = figures.evidence_figures(df, out, profile, smooth, read_costs(results, profile))
     else:
-        written = figures.figure2(df, out, profile or "", smooth)
+        costs = read_costs(results, profile)  # where `mave plan --costs` priced the curves not run
+        written = figures.figure2(df, out, profile or "", smooth, costs)
         if df["algo"].isin([a for a in figures.FIGURE2_REF if a.endswith("-ref")]).any():
             written += figures.figure2_ref(df, out, profile or "", smooth)
-        written += figures.figure4(df, out, profile or "", smooth)
+        written += figures.figure4(df, out, profile or "", smooth, costs=costs)
         written += figures.mechanism(df, out, profile or "", smooth)
     if profile in ("validate", "validate-100k"):  # the validation grid's pairs, one figure per task
         from . import validation

@@ -153,6 +153,9 @@ def plan_cost(args) -> None:
         fail(f"no bench record at {cost.BENCH}; run `make bench` on this machine first")
     print(f"{args.grid} at profile {args.profile}: {len(p.jobs)} runs; steps/s from {cost.BENCH.name}")
     print(cost.plan_text(list(p.configs.values()), jobs, rates))
+    if args.costs:  # a run's cost per (algorithm, task), for the figures' "not run" notes
+        cost.write_costs(Path(args.costs), cost.run_costs(list(p.configs.values()), rates))
+        print(f"wrote {args.costs}")
     if any(c.agent == "mbpo" for c in p.configs.values()):
         print(cost.model_fit_note())
 
@@ -243,6 +246,8 @@ def main(argv: list[str] | None = None) -> None:
         p_status.add_argument(name, default=None)
     p_plan = sub.add_parser("plan", help="what a sweep will cost, from make bench's record")
     p_plan.add_argument("--grid", default="figure2")
+    p_plan.add_argument("--costs", default=None, metavar="CSV",
+                        help="also write one run's core-hours per (algorithm, task) there (the figures' not-run notes)")
     add_sweep_args(p_plan)
     p_term = sub.add_parser("terminals", help="how often the rule calls the model's s'_p alive on the "
                             "buffer's falls, at a MAVE run's last checkpoint (writes model_terminals.csv)")

@@ -110,6 +110,34 @@ def plan_rows(configs: list[Config], rates: dict) -> list[dict]:
     return list(rows.values())
 
 
+COST_COLUMNS = ["algo", "env", "core_hours_a_run"]
+
+
+def run_costs(configs: list[Config], rates: dict) -> list[dict]:
+    """Per (algorithm, task): the core-hours of one run by the bench's rate, blank without one: what a
+    figure names beside a curve it has no run of (analysis.load.read_costs)."""
+    rows = {}
+    for cfg in configs:
+        sps, _ = rate_for(cfg, rates)
+        rows.setdefault((cfg.algo, cfg.env), {"algo": cfg.algo, "env": cfg.env,
+                                              "core_hours_a_run": core_seconds(cfg, sps) / 3600 if sps else None})
+    return list(rows.values())
+
+
+def write_costs(path: Path, rows: list[dict]) -> None:
+    """`run_costs` rows into the CSV at `path`, in place of its rows of the same (algorithm, task) and
+    beside the others, so the plans of several grids share one file."""
+    import csv
+
+    from mave.runlog import write_table
+    new = {(r["algo"], r["env"]) for r in rows}
+    kept = []
+    if path.exists():
+        with open(path, newline="") as f:
+            kept = [r for r in csv.DictReader(f) if (r["algo"], r["env"]) not in new]
+    write_table(path, COST_COLUMNS, kept + rows)
+
+
 def totals(rows: list[dict]) -> tuple[float, int]:
     """Core-hours of `plan_rows`' runs that have a bench rate, and how many runs have none."""
     return sum(r["core_hours"] for r in rows), sum(len(r["unknown"]) for r in rows)

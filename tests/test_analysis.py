@@ -878,3 +878,30 @@ def test_validation_with_a_record_draws_the_page_from_the_record(tmp_path):
     assert (record / "validate" / "sac-ref" / "Hopper-v5" / "seed_0" / "DONE").exists()
     assert "Runs found: 7 complete, 1 unfinished." in out.read_text()  # the record's own seed 4 counted
     assert "30000" in (record / "validate" / "sb3-sac" / "Hopper-v5" / "seed_3" / "eval.csv").read_text()
+
+
+def test_figures_2_and_4_have_the_papers_five_panels_and_name_what_they_have_not_run(tmp_path):
+    """Every figure 2 and 4 shows (a) Ant ... (e) Humanoid whatever ran; a panel names its curves
+    without a run, with one run's core-hours where `mave plan --costs` priced them."""
+    from analysis.load import read_costs
+    df = pd.DataFrame([{"algo": a, "env": "Hopper-v5", "seed": s, "step": step, "return_mean": float(step),
+                        "status": "complete", "t1": np.nan, "phase": "online"}
+                       for a in ("sac", "mave-lin") for s in (0, 1) for step in (0, 1000)])
+    assert figures.panel_tasks(df, ["sac"], five=True) == figures.TASKS
+    assert [figures.panel_letter(t, figures.TASKS + ["Pendulum-v1"]) for t in ("Ant-v5", "Hopper-v5", "Pendulum-v1")] \
+        == ["a", "c", "f"]
+    (tmp_path / "evidence").mkdir()
+    (tmp_path / "evidence" / "plan_costs.csv").write_text("algo,env,core_hours_a_run\nmbpo,Hopper-v5,6.5\ntd3,Hopper-v5,\n")
+    costs = read_costs(tmp_path, "evidence")
+    assert costs == {("mbpo", "Hopper-v5"): 6.5}
+    words = figures.not_run_words(["td3", "mbpo"], "Hopper-v5", costs)
+    assert words.replace("\n", " ") == "not run (core-hours a run by make plan): td3, mbpo 6.5"
+    assert figures.not_run_words(["td3"], "Ant-v5", costs) == "not run: td3"
+    import matplotlib.pyplot as plt
+    paths = figures.figure2(df, tmp_path / "fig", "evidence", costs=costs)
+    assert paths[0].exists()
+    fig, ax = plt.subplots()
+    figures.draw_panel(ax, df, "Hopper-v5", ["sac", "mbpo"], costs=costs, name_missing=True)
+    assert any("mbpo 6.5" in t.get_text() for t in ax.texts)
+    figures.draw_panel(ax, df, "Hopper-v5", ["sac"], name_missing=True)
+    plt.close(fig)

@@ -201,6 +201,45 @@ def test_the_primary_family_is_holm_corrected_and_answers_first(tmp_path):
     assert "about " in first.split("mave-lin-squashed")[1]  # what would decide it: runs an arm
 
 
+def test_two_primary_families_are_each_holm_corrected_on_their_own_and_labelled(tmp_path):
+    """The second family's size never enters the first's correction: a row with an uncorrected p of
+    about 0.04 is decided in a family of one and not in a family of three; each family's rows carry
+    its label, and the page heads each with when it was fixed and what the grid says it can detect."""
+    near = [1000.0, 1100.0, 1200.0, 1050.0, 1150.0]
+    for seed in range(5):
+        for env in ("Hopper-v5", "Walker2d-v5"):
+            write_run(tmp_path, "mave-lin", env, seed, STEPS, [near[seed] + 120.0] * 10, profile="evidence")
+            write_run(tmp_path, "sac", env, seed, STEPS, [near[seed]] * 10, profile="evidence")
+    one = {"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin", "sac"]}
+    plan = {"primary": {"level": 0.05, "fixed": "in abc1234, with half its runs in", "comparisons": [one]},
+            "primary_2": {"level": 0.05, "fixed": "in def5678, before any of its runs", "runs_per_arm": 5,
+                          "detectable_sd": 3.0, "comparisons": [
+                              {"claim": "1", "task": t, "arms": ["mave-lin", "sac"]}
+                              for t in ("Walker2d-v5", "Ant-v5", "Humanoid-v5")]},
+            "secondary": []}
+    doc = tmp_path / "CLAIMS.md"
+    doc.write_text("# Claims\n")
+    table = claims.write(tmp_path, doc, None, plan=plan)
+    rows = table[table["claim"].str.startswith("1.") & (table["arms (complete runs)"].str.startswith("mave-lin - sac"))]
+    by_task = rows.set_index("task")
+    assert by_task.loc["Hopper-v5", "family"] == "primary (Holm, 1 tests)"
+    assert by_task.loc["Hopper-v5", "verdict"] == "reproduced"  # Holm over 1: p itself
+    assert by_task.loc["Walker2d-v5", "family"] == "primary 2 (Holm, 3 tests)"
+    assert by_task.loc["Walker2d-v5", "verdict"] == "undecided at this budget"  # Holm over 3: 3 x 0.04 > 0.05
+    first = doc.read_text().split(claims.ANSWER_END)[0]
+    assert "The primary comparison, fixed in abc1234, with half its runs in:" in first
+    assert "**And on Walker2d-v5, Ant-v5 and Humanoid-v5?** The second primary comparison, fixed in def5678, " \
+           "before any of its runs" in first and "a difference of 3.0 times the arms' standard deviation" in first
+
+
+def test_the_grids_second_family_is_read_and_fixed_before_its_runs():
+    plan = claims.read_plan()
+    assert claims.families(plan) == ["primary", "primary_2"]
+    second = plan["primary_2"]
+    assert {c["task"] for c in second["comparisons"]} == {"Walker2d-v5", "Ant-v5", "Humanoid-v5"}
+    assert len(second["comparisons"]) == 6 and "before any of its runs" in second["fixed"]
+
+
 def test_a_primary_verdict_before_its_planned_runs_says_it_is_interim(tmp_path):
     """The grid plans the primary arms' runs (seeds_of); a verdict read at fewer says so, one at the
     planned count does not."""

@@ -63,6 +63,7 @@ seeds_of:
 # (its uncorrected 95% interval shown, its verdict labelled exploratory).
 primary:
   level: 0.05
+  fixed: "in 3305fd4, with Hopper-v5 seeds 0-4 and HalfCheetah-v5 seeds 0-1 of its arms in the record (mave-lin-squashed: seed 0)"
   comparisons:
     - {claim: "1", task: Hopper-v5, arms: [mave-lin, sac]}
     - {claim: "1", task: Hopper-v5, arms: [mave-lin-squashed, sac-squashed]}
@@ -76,6 +77,7 @@ primary:
 # sd in both arms; analysis/stats.py detectable_difference, checked by tests/test_stats.py).
 primary_2:
   level: 0.05
+  fixed: "in 7de4c55, before any of its runs"
   runs_per_arm: 5
   detectable_sd: 3.0
   comparisons:

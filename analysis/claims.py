@@ -7,10 +7,10 @@ bootstrap interval (runs resampled within each arm), and gives a verdict fixed b
 its level with 3-5 runs an arm, which the bootstrap does not (stats.welch_ci): Welch's 95% t
 interval of the difference (claim 2: Brown-Forsythe's, on the spread; claim 5: Student's, on the
 paired change):
-- reproduced: the interval lies on the side of 0 the paper claims;
-- contradicted: it lies on the other side;
+- reproduced (contradicted) at the run budget: the interval lies on the side of 0 the paper claims (the other);
 - undecided at this budget: it covers 0 and the claim is about late training (1M-3M steps);
-- not reproduced: it covers 0 and the claim is one this budget can test (the mechanism, the cost);
+- not shown: it covers 0 and the claim is one this budget can test (the mechanism): a wide interval
+  across 0 is no negative result;
 - too few runs: an arm has fewer than MIN_RUNS_VERDICT complete runs (named in the verdict).
 The generated section sits between markers; the text around it is written by hand and kept.
 """
@@ -126,7 +126,7 @@ def verdict(claim: Claim, direction: int, lo: float, hi: float) -> str:
         return "reproduced"
     if direction * lo < 0 and direction * hi < 0:
         return "contradicted"
-    return "undecided at this budget" if claim.late else "not reproduced"
+    return "undecided at this budget" if claim.late else "not shown"  # an interval across 0 shows nothing either way
 
 
 def decided_by(claim: Claim, result: str) -> str:
@@ -272,7 +272,7 @@ def q_bias_claim(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> 
     size = "smaller" if hi < 0 else "larger" if lo > 0 else "not shown different"
     sign_a, sign_b = bias_words(x), bias_words(y)
     if sign_b == "overestimates":
-        result = {"smaller": "reproduced", "larger": "contradicted"}.get(size, "not reproduced")
+        result = {"smaller": "reproduced", "larger": "contradicted"}.get(size, "not shown")
     else:
         more = {"smaller": "less", "larger": "more"}.get(size)
         what = (f"{a} {sign_a} {more}" if more and sign_a != "no bias shown" else f"{a}'s bias is {size}")
@@ -385,22 +385,25 @@ def primary_family(runs: pd.DataFrame, plan: dict | None, key: str = "primary") 
                      "MAVE's mean": x.mean() if len(x) else np.nan, "SAC's mean": y.mean() if len(y) else np.nan,
                      "difference": x.mean() - y.mean() if enough else np.nan, "Welch 95%": (lo, hi),
                      "p": stats.welch_p(x, y) if enough else np.nan, "_x": x, "_y": y,
+                     "_budget": budget_words(runs[runs["algo"].isin((a, b)) & (runs["env"] == env)]),
                      "_planned": min(planned.get((a, env), 0), planned.get((b, env), 0))})
     adjusted = stats.holm([r["p"] for r in rows])
     for r, p in zip(rows, adjusted):
         x, y, want = r.pop("_x"), r.pop("_y"), r.pop("_planned")
+        budget = r.pop("_budget")
         r["Holm p"] = p
         if min(len(x), len(y)) < MIN_RUNS_VERDICT:
             r["verdict"] = too_few(**{r["MAVE"]: len(x), r["SAC"]: len(y)})
             r["what would decide it"] = f"{MIN_RUNS_VERDICT} complete runs an arm, then the grid's seeds"
         elif p < level:
-            r["verdict"] = "reproduced" if r["difference"] > 0 else "contradicted"
+            r["verdict"] = with_budget("reproduced" if r["difference"] > 0 else "contradicted", budget)
             r["what would decide it"] = "this budget"
         else:
             r["verdict"] = "undecided at this budget"
-            n = stats.runs_to_detect(x, y, level / len(rows))
-            r["what would decide it"] = (f"about {n} runs an arm if the difference and spread are as measured, "
-                                         "or the paper's 1M-3M steps" if n else
+            n = stats.runs_for_power(x, y, level / len(rows))
+            r["what would decide it"] = (f"about {n} runs an arm for 80% power at Holm's first level "
+                                         f"({level:g} / {len(rows)}), if the true difference and spread are the "
+                                         "measured ones; or the paper's 1M-3M steps" if n else
                                          "over 1,000 runs an arm at the measured difference; the paper's 1M-3M steps")
         r["verdict"] += stats.interim(min(len(x), len(y)), want)
     return pd.DataFrame(rows)
@@ -550,7 +553,25 @@ def claims_table(runs: pd.DataFrame, bench: dict | None,
         table.insert(0, "family", "secondary (exploratory)")
     for key in families(plan):
         table = mark_family(table, primary_family(runs, plan, key), FAMILY_LABELS[key])
+    table["verdict"] = [with_budget(v, b) for v, b in zip(table["verdict"], table["budget"])]
     return table.drop(columns=[c for c in table if c.startswith("_")])
+
+
+DECIDED = ("reproduced", "contradicted")
+
+
+def with_budget(verdict: str, budget: str) -> str:
+    """A decided verdict names the run budget that decided it ("contradicted at 100k steps"): what
+    100k steps contradicts is the claim at 100k steps, not the paper's claim about late training."""
+    word = verdict.split(" (")[0]
+    if word in DECIDED and budget.endswith("steps"):
+        return verdict.replace(word, f"{word} at {budget}", 1)
+    return verdict
+
+
+def is_decided(verdicts: pd.Series) -> pd.Series:
+    """Which verdicts reproduce or contradict their claim, whatever particulars follow the word."""
+    return verdicts.map(verdict_kind).isin(DECIDED)
 
 
 def arm_summary(runs: pd.DataFrame) -> pd.DataFrame:
@@ -572,6 +593,7 @@ def arm_summary(runs: pd.DataFrame) -> pd.DataFrame:
 def verdict_kind(v: str) -> str:
     """A verdict without its particulars, for the page's count."""
     v = v.split(" (")[0].split(";")[0]
+    v = v.split(" at ")[0] if v.startswith(DECIDED) else v  # "contradicted at 100k steps"
     return v.replace("undecided: ", "").split(":")[0].strip()
 
 
@@ -609,7 +631,7 @@ def answer_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dic
     """The page's first screen: each primary family's verdicts, what else is decided, what would
     decide the rest."""
     decided = table[(table["family"] == "secondary (exploratory)")
-                    & table["verdict"].isin(["reproduced", "contradicted"])] if not table.empty else table
+                    & is_decided(table["verdict"])] if not table.empty else table
     lines = [ANSWER_BEGIN, ""]
     for key, family in fams.items():
         shown = shown_family(family)
@@ -694,11 +716,10 @@ README_BEGIN, README_END = "<!-- evidence:begin -->", "<!-- evidence:end -->"
 
 
 def decided_words(r: pd.Series) -> str:
-    """One decided row for the README: its claim, task, budget (a run budget, not the bench's) and arms,
-    so that two rows of one claim on one task read apart."""
-    budget = f" at {r['budget']}" if r["budget"].endswith("steps") else ""
+    """One decided row for the README: its claim, task, arms and verdict, which names the budget
+    that decided it, so that two rows of one claim on one task read apart."""
     arms = r["arms (complete runs)"].split(" (")[0]  # without the run counts
-    return f"claim {r['claim'].split('.')[0]} on {r['task']}{budget} ({arms}): {r['verdict']}"
+    return f"claim {r['claim'].split('.')[0]} on {r['task']} ({arms}): {r['verdict']}"
 
 
 def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame) -> str:
@@ -714,7 +735,7 @@ def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame) -> str:
             lines.append(f"- {r['task']}, {r['policy']}: not run yet." if np.isnan(mave) or np.isnan(sac) else
                          f"- {r['task']}, {r['policy']}: `{r['MAVE']}` {mave:,.0f} against `{r['SAC']}` {sac:,.0f} "
                          f"({r['runs']} runs): {r['verdict']}.")
-    decided = table[(table["family"] == "secondary (exploratory)") & table["verdict"].isin(["reproduced", "contradicted"])]
+    decided = table[(table["family"] == "secondary (exploratory)") & is_decided(table["verdict"])]
     words = [decided_words(r) for _, r in decided.iterrows()]
     lines.append(f"- Secondary rows decided (exploratory, uncorrected): {len(decided)}"
                  + (": " + "; ".join(words) if words else "") + ".")

@@ -131,9 +131,32 @@ def runs_for_half_width(vx: float, vy: float, width: float, level: float, most: 
 
 def runs_to_detect(x: np.ndarray, y: np.ndarray, alpha: float, most: int = 1000) -> int | None:
     """Runs an arm at which Welch's (1 - alpha) interval would exclude 0, if the difference and the
-    variances were what x and y measured; None for no difference, or beyond `most`."""
+    variances were what x and y measured; None for no difference, or beyond `most`. At that n the
+    test decides about half the time: `runs_for_power` is the count to plan by."""
     diff = abs(np.mean(x) - np.mean(y))
     return runs_for_half_width(np.var(x, ddof=1), np.var(y, ddof=1), diff, 1 - alpha, most) if diff else None
+
+
+def welch_power_at(vx: float, vy: float, diff: float, n: int, alpha: float) -> float:
+    """The power of Welch's two-sided test at `alpha` with n runs an arm, if the true difference is
+    `diff` and the arms' variances are vx and vy: the noncentral t at Welch's df (which is close to
+    Welch's own power from about 10 runs an arm; `welch_power` simulates it at fewer)."""
+    from scipy.stats import nct
+    se = np.sqrt((vx + vy) / n)
+    df = welch_df_equal_arms(vx, vy, n)
+    crit, shift = student_t.ppf(1 - alpha / 2, df), abs(diff) / se
+    return float(nct.sf(crit, df, shift) + nct.cdf(-crit, df, shift))
+
+
+def runs_for_power(x: np.ndarray, y: np.ndarray, alpha: float, power: float = 0.8, most: int = 1000) -> int | None:
+    """The fewest runs an arm at which Welch's test at `alpha` finds the difference with probability
+    `power`, if the true difference and the arms' variances are what x and y measured (an assumption:
+    the measured difference of a test that did not decide is a noisy guess); None for no difference,
+    or beyond `most`."""
+    vx, vy, diff = np.var(x, ddof=1), np.var(y, ddof=1), np.mean(x) - np.mean(y)
+    if not diff or np.isnan(vx + vy):
+        return None
+    return next((n for n in range(2, most + 1) if welch_power_at(vx, vy, diff, n, alpha) >= power), None)
 
 
 def welch_power(d: float, n: int, alpha: float, draws: np.ndarray) -> float:

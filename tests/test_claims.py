@@ -52,19 +52,19 @@ def test_claims_table_verdicts(tmp_path):
     doc.write_text("# head\n\nreading by hand\n\n" + claims.BEGIN + "\nold\n" + claims.END + "\n\ntail\n")
     table = claims.write(tmp_path, doc, bench)
     # 1010 against 520, 3 runs an arm of the grid's 10
-    assert find(table, "1.", "mave-lin - sac")["verdict"] == "reproduced (interim: 3 of 10 planned runs an arm)"
+    assert find(table, "1.", "mave-lin - sac")["verdict"] == "reproduced at 10k steps (interim: 3 of 10 planned runs an arm)"
     # decided here, at 100k steps; a late-training claim left open would need the paper's budget
     assert find(table, "1.", "mave-lin - sac")["decided by"].startswith("this budget")
     assert find(table, "2.", "spread mave-lin - sac")["decided by"] == claims.PAPER_BUDGET
-    assert find(table, "4.", "td3 - mave-lin")["verdict"] == "contradicted"  # TD3 is the best here
+    assert find(table, "4.", "td3 - mave-lin")["verdict"] == "contradicted at 10k steps"  # TD3 is the best here
     assert find(table, "1.", "mave-lin - brac")["verdict"].startswith("undecided: too few runs (brac 2")
     assert find(table, "1.", "mave-lin - mbpo")["verdict"].startswith("undecided: too few runs (mbpo 0")
-    assert find(table, "5.", "mave-offline-mid")["verdict"] == "contradicted"  # it lost half off-line
-    assert find(table, "7.", "bias size mave-lin - sac")["verdict"] == "reproduced"  # sac overestimates, mave-lin less
+    assert find(table, "5.", "mave-offline-mid")["verdict"] == "contradicted at 10k steps"  # it lost half off-line
+    assert find(table, "7.", "bias size mave-lin - sac")["verdict"] == "reproduced at 10k steps"  # sac overestimates, mave-lin less
     slow = find(table, "H.", "mave-lin-slow - mave-lin")
     boot_lo = float(slow["final return"].split("[")[1].split(",")[0])
     welch_lo = float(slow["test (fixes the verdict)"].split("[")[1].split(",")[0])
-    assert boot_lo > 0 > welch_lo and slow["verdict"] == "not reproduced"
+    assert boot_lo > 0 > welch_lo and slow["verdict"] == "not shown"
     assert find(table, "3.", "mave-lin")["verdict"] == "undecided at this budget"  # Hopper 3,700 at 10k
     # 1000, 1010, 1020: 1010 +- t(0.975, 2) 10 / sqrt(3) = 1010 +- 24.8, Student's t
     assert find(table, "3.", "mave-lin")["final return"].startswith("1010 [985, 1035]")
@@ -101,7 +101,7 @@ def test_a_task_run_with_a_few_arms_gets_their_rows_alone(tmp_path):
     table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None)
     cheetah = table[table["task"] == "HalfCheetah-v5"]
     assert find(table, "1.", "mave-lin - sac", "HalfCheetah-v5")["verdict"] == \
-        "reproduced (interim: 3 of 5 planned runs an arm)"
+        "reproduced at 10k steps (interim: 3 of 5 planned runs an arm)"
     # both underestimate alike: nothing for MAVE to avoid, and the row says so
     assert find(table, "7.", "bias size mave-lin - sac", "HalfCheetah-v5")["verdict"] == \
         "not testable: sac does not overestimate here (no bias shown); mave-lin's bias is not shown different"
@@ -191,7 +191,7 @@ def test_the_primary_family_is_holm_corrected_and_answers_first(tmp_path):
     doc = tmp_path / "CLAIMS.md"
     doc.write_text("# Claims\n\nby hand\n")
     table = claims.write(tmp_path, doc, None, plan=plan)
-    assert find(table, "1.", "mave-lin - sac")["verdict"] == "reproduced"
+    assert find(table, "1.", "mave-lin - sac")["verdict"] == "reproduced at 10k steps"
     squashed = find(table, "1.", "mave-lin-squashed - sac-squashed")
     assert squashed["verdict"] == "undecided at this budget" and squashed["family"].startswith("primary")
     assert f"Holm p {min(1.0, 2 * p):.3g}" in squashed["test (fixes the verdict)"]
@@ -223,7 +223,7 @@ def test_two_primary_families_are_each_holm_corrected_on_their_own_and_labelled(
     rows = table[table["claim"].str.startswith("1.") & (table["arms (complete runs)"].str.startswith("mave-lin - sac"))]
     by_task = rows.set_index("task")
     assert by_task.loc["Hopper-v5", "family"] == "primary (Holm, 1 tests)"
-    assert by_task.loc["Hopper-v5", "verdict"] == "reproduced"  # Holm over 1: p itself
+    assert by_task.loc["Hopper-v5", "verdict"] == "reproduced at 10k steps"  # Holm over 1: p itself
     assert by_task.loc["Walker2d-v5", "family"] == "primary 2 (Holm, 3 tests)"
     assert by_task.loc["Walker2d-v5", "verdict"] == "undecided at this budget"  # Holm over 3: 3 x 0.04 > 0.05
     first = doc.read_text().split(claims.ANSWER_END)[0]
@@ -251,7 +251,7 @@ def test_a_primary_verdict_before_its_planned_runs_says_it_is_interim(tmp_path):
         write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [1000.0 + 10 * seed] * 10, profile="evidence")
     runs = claims.per_run(claims.complete_runs(claims.load_runs(tmp_path, "evidence")))
     comparisons = [{"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin", "sac"]}]
-    for want, verdict in ((10, "reproduced (interim: 5 of 10 planned runs an arm)"), (5, "reproduced")):
+    for want, verdict in ((10, "reproduced at 10k steps (interim: 5 of 10 planned runs an arm)"), (5, "reproduced at 10k steps")):
         plan = {"primary": {"level": 0.05, "comparisons": comparisons},
                 "planned": {("mave-lin", "Hopper-v5"): want, ("sac", "Hopper-v5"): want}}
         assert claims.primary_family(runs, plan)["verdict"].tolist() == [verdict]
@@ -348,14 +348,14 @@ def test_a_planned_comparison_at_another_budget_reads_its_own_profile(tmp_path):
     readme.write_text(f"# r\n\n{claims.README_BEGIN}\n{claims.README_END}\n")
     table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=PLAN_300K, readme=readme)
     row = table[table["claim"].str.endswith("profile evidence-300k")].iloc[0]
-    assert row["final return"].startswith("6010 vs 5020") and row["verdict"] == "reproduced"
+    assert row["final return"].startswith("6010 vs 5020") and row["verdict"] == "reproduced at 300k steps"
     # the README's list of decided secondary rows tells this row from the 100k one by its budget and arms
-    assert "claim 1 on HalfCheetah-v5 at 300k steps (mave-lin - sac): reproduced" in readme.read_text()
+    assert "claim 1 on HalfCheetah-v5 (mave-lin - sac): reproduced at 300k steps" in readme.read_text()
     assert row["budget"] == "300k steps"
     assert row["family"] == "secondary (exploratory)" and "Holm" not in row["test (fixes the verdict)"]
     short = table[(table["task"] == "HalfCheetah-v5") & table["claim"].str.startswith("1. ")
                   & ~table["claim"].str.contains("evidence-300k") & table["arms (complete runs)"].str.startswith("mave-lin - sac")]
-    assert short["verdict"].tolist() == ["contradicted"]  # the 100k runs, on their own
+    assert short["verdict"].tolist() == ["contradicted at 10k steps"]  # the 100k runs, on their own
     assert short["family"].tolist() == ["primary (Holm, 1 tests)"]
     # the per-run table shows the longer profile's runs too, each read from its own folder
     runs = (tmp_path / "CLAIMS.md").read_text().split(claims.RUNS_BEGIN)[1]
@@ -374,7 +374,7 @@ def test_a_planned_comparison_without_its_runs_takes_no_verdict_from_the_primary
               profile="evidence-300k")
     table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=PLAN_300K)
     row = table[table["claim"].str.endswith("profile evidence-300k")].iloc[0]
-    assert row["family"] == "secondary (exploratory)" and row["verdict"] != "contradicted"
+    assert row["family"] == "secondary (exploratory)" and not row["verdict"].startswith("contradicted")
     assert "Holm" not in row["test (fixes the verdict)"] and "(0 / 1)" in row["arms (complete runs)"]
 
 
@@ -390,7 +390,7 @@ def test_a_planned_row_on_the_primary_arms_and_profile_stays_secondary(tmp_path)
     table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=plan)
     rows = table[table["claim"].str.startswith("1. ") & table["arms (complete runs)"].str.startswith("mave-lin - sac (")]
     planned = rows[rows["arms (complete runs)"].str.endswith("seeds 3-5 / 3-5")].iloc[0]
-    assert planned["family"] == "secondary (exploratory)" and planned["verdict"] == "reproduced"
+    assert planned["family"] == "secondary (exploratory)" and planned["verdict"] == "reproduced at 10k steps"
     assert "Holm" not in planned["test (fixes the verdict)"]
     assert rows[rows["family"].str.startswith("primary")].shape[0] == 1
 

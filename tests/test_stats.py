@@ -33,3 +33,21 @@ def test_the_second_familys_stated_detectable_difference_is_the_calculation():
     m, n = len(family["comparisons"]), family["runs_per_arm"]
     got = stats.detectable_difference(n, family["level"] / m)  # Holm's smallest level
     assert round(got, 1) == family["detectable_sd"], got
+
+
+def test_runs_for_power_plans_80_percent_where_the_interval_rule_gives_about_half():
+    """The n at which the expected interval just excludes 0 decides about half the time; the n for
+    80% power is larger, and at it Welch's test (simulated) decides about 80% of the time."""
+    rng = np.random.default_rng(3)
+    x, y = rng.normal(600.0, 500.0, 10), rng.normal(400.0, 500.0, 10)
+    alpha = 0.05 / 4
+    half, planned = stats.runs_to_detect(x, y, alpha), stats.runs_for_power(x, y, alpha)
+    assert planned > half
+    vx, vy, diff = x.var(ddof=1), y.var(ddof=1), x.mean() - y.mean()
+    assert 0.4 < stats.welch_power_at(vx, vy, diff, half, alpha) < 0.6
+    sim = np.random.default_rng(4)
+    a = sim.normal(0.0, np.sqrt(vx), (20_000, planned))
+    b = sim.normal(-diff, np.sqrt(vy), (20_000, planned))
+    rejected = (sps.ttest_ind(a, b, axis=1, equal_var=False).pvalue < alpha).mean()
+    assert abs(rejected - 0.8) < 0.02
+    assert stats.runs_for_power(x, x, alpha) is None

@@ -637,8 +637,9 @@ def answer_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dic
         shown = shown_family(family)
         lines += [family_words(key, plan.get(key) or {}, family), "",
                   markdown(shown) if not shown.empty else "(no primary comparison has runs yet)", ""]
-    lines += ["**What else is decided** (secondary rows, each at an uncorrected 5%: exploratory, so about one in "
-              "twenty of the rows tested would be decided by chance alone):", ""]
+    lines += ["**What else is decided** (secondary rows, each at an uncorrected 5%: exploratory; a row whose arms "
+              "truly do not differ is decided by chance one time in twenty, and rows that share an arm err together, "
+              "so these count as leads, not findings):", ""]
     if decided is None or decided.empty:
         lines.append("- nothing")
     for _, r in (decided.iterrows() if decided is not None else []):

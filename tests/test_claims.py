@@ -199,6 +199,9 @@ def test_the_primary_family_is_holm_corrected_and_answers_first(tmp_path):
     first = doc.read_text().split(claims.ANSWER_END)[0]
     assert "**Does MAVE beat SAC?**" in first and "| Hopper-v5 | the squashed policy | mave-lin-squashed |" in first
     assert "about " in first.split("mave-lin-squashed")[1]  # what would decide it: runs an arm
+    assert "for 80% power" in first.split("mave-lin-squashed")[1]  # planned by power, not by the interval's edge
+    # an uncorrected 5% errs one time in twenty only where the arms do not differ, and shared arms err together
+    assert "would be decided by chance alone" not in first and "err together" in first
 
 
 def test_two_primary_families_are_each_holm_corrected_on_their_own_and_labelled(tmp_path):

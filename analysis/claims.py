@@ -387,6 +387,10 @@ def primary_family(runs: pd.DataFrame, plan: dict | None, key: str = "primary") 
                      "p": stats.welch_p(x, y) if enough else np.nan, "_x": x, "_y": y,
                      "_budget": budget_words(runs[runs["algo"].isin((a, b)) & (runs["env"] == env)]),
                      "_planned": min(planned.get((a, env), 0), planned.get((b, env), 0))})
+    confirmatory = family.get("confirmatory") or {}
+    for r, c in zip(rows, comparisons):
+        if c["task"] in confirmatory:
+            r["confirmatory part"] = confirmatory_words(runs, c, str(confirmatory[c["task"]]))
     adjusted = stats.holm([r["p"] for r in rows])
     for r, p in zip(rows, adjusted):
         x, y, want = r.pop("_x"), r.pop("_y"), r.pop("_planned")
@@ -406,7 +410,25 @@ def primary_family(runs: pd.DataFrame, plan: dict | None, key: str = "primary") 
                                          "measured ones; or the paper's 1M-3M steps" if n else
                                          "over 1,000 runs an arm at the measured difference; the paper's 1M-3M steps")
         r["verdict"] += stats.interim(min(len(x), len(y)), want)
-    return pd.DataFrame(rows)
+    out = pd.DataFrame(rows)
+    if "confirmatory part" in out:  # last, labelled: it decides nothing, it shows what the later runs say
+        label = "confirmatory part: the runs after the family was fixed (uncorrected)"
+        out[label] = out.pop("confirmatory part").fillna("")
+    return out
+
+
+def confirmatory_words(runs: pd.DataFrame, comparison: dict, seeds: str) -> str:
+    """A comparison on the runs that came in after its family was fixed alone (`seeds`, of both arms):
+    the difference, Welch's 95% interval and uncorrected p, so a reader sees what the runs that could
+    not have shaped the plan say."""
+    (a, b), env = comparison["arms"], comparison["task"]
+    mine = runs[runs["seed"].isin(parse_seeds(seeds))]
+    x, y = values(mine, a, env, "final_return"), values(mine, b, env, "final_return")
+    head = f"seeds {seeds} ({len(x)} / {len(y)})"
+    if min(len(x), len(y)) < MIN_RUNS_VERDICT:
+        return f"{head}: too few runs"
+    lo, hi = stats.welch_ci(x, y)
+    return f"{head}: {x.mean() - y.mean():,.0f}, Welch [{lo:.0f}, {hi:.0f}], p {stats.welch_p(x, y):.3g}"
 
 
 def mark_family(table: pd.DataFrame, family: pd.DataFrame, label: str = "primary") -> pd.DataFrame:

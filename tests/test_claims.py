@@ -447,3 +447,23 @@ def test_figure_subtitle_reads_t1_from_the_runs_configs():
     assert t1_words(runs(cheetah)) == "T1 = T/3 (k = t/T1 reaches 1 at T1)"
     assert t1_words(runs([("sac", "Hopper-v5", 0, 25000, 60000)])) == "T1 = 25k (k = t/T1 reaches 1 at T1)"
     assert t1_words(runs(cheetah).iloc[0:0]) == "k = t/T1 reaches 1 at T1"
+
+
+def test_a_family_fixed_with_part_of_its_runs_in_shows_its_confirmatory_part_alone(tmp_path):
+    """The seeds that came in after the family was fixed get their own labelled test: here the early
+    seeds lead by 1,000 and the later ones are level, so the family's row is decided and its
+    confirmatory part is not."""
+    for seed in range(10):
+        lead = 1000.0 if seed < 5 else 0.0
+        write_run(tmp_path, "mave-lin", "Hopper-v5", seed, STEPS, [2000.0 + lead + 10 * (seed % 3)] * 10, profile="evidence")
+        write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [2000.0 + 10 * (seed % 2)] * 10, profile="evidence")
+    plan = {"primary": {"level": 0.05, "confirmatory": {"Hopper-v5": "5-9"},
+                        "comparisons": [{"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin", "sac"]}]}}
+    runs = claims.per_run(claims.complete_runs(claims.load_runs(tmp_path, "evidence")))
+    family = claims.primary_family(runs, plan)
+    column = [c for c in family if c.startswith("confirmatory part")]
+    assert column == ["confirmatory part: the runs after the family was fixed (uncorrected)"]
+    words = family[column[0]].iloc[0]
+    assert words.startswith("seeds 5-9 (5 / 5): ") and float(words.split("p ")[-1]) > 0.05
+    assert family["verdict"].iloc[0].startswith("reproduced")  # all ten: the early seeds' lead decides it
+    assert "confirmatory" not in "".join(claims.primary_family(runs, {"primary": {**plan["primary"], "confirmatory": {}}}))

@@ -64,6 +64,8 @@ seeds_of:
 primary:
   level: 0.05
   fixed: "in 3305fd4, with Hopper-v5 seeds 0-4 and HalfCheetah-v5 seeds 0-1 of its arms in the record (mave-lin-squashed: seed 0)"
+  # its confirmatory part: the seeds of every arm that came in after it was fixed
+  confirmatory: {Hopper-v5: 5-9, HalfCheetah-v5: 2-4}
   comparisons:
     - {claim: "1", task: Hopper-v5, arms: [mave-lin, sac]}
     - {claim: "1", task: Hopper-v5, arms: [mave-lin-squashed, sac-squashed]}

@@ -665,8 +665,10 @@ def answer_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dic
     if decided is None or decided.empty:
         lines.append("- nothing")
     for _, r in (decided.iterrows() if decided is not None else []):
-        test = f" ({r['test (fixes the verdict)']})" if r["test (fixes the verdict)"] else ""
-        lines.append(f"- {r['claim']}, {r['task']}: {r['arms (complete runs)']}, {r['final return']}{test}: {r['verdict']}")
+        # the interval that fixes the verdict first; the bootstrap's after it, labelled, since it decides nothing
+        test = f"{r['test (fixes the verdict)']} (fixes the verdict); " if r["test (fixes the verdict)"] else ""
+        shown = f"final return {r['final return']} (bootstrap, decides nothing)" if test else r["final return"]
+        lines.append(f"- {r['claim']}, {r['task']}: {r['arms (complete runs)']}: {test}{shown}: {r['verdict']}")
     lines += ["", "**What would decide the rest**: the primary rows' last column; a claim about late training that "
               "stays open here needs the paper's budget (1M-3M steps), which no run of this record has.", "",
               ANSWER_END]

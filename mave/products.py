@@ -11,7 +11,8 @@ oneDNN's products train the eager update only. The compiled update takes its gra
 torch.func.grad, and torch 2.13's torch.compile drops an autograd.Function's own backward under
 torch.func.grad and differentiates its forward's primitives instead (pytorch/pytorch#193279),
 which for oneDNN's linear gives wrong gradients without an error (measured: the first layer's).
-So a compiled run keeps MKL (mave/config.py refuses compile with matmul=onednn).
+So a compiled run keeps MKL (mave/config.py refuses compile with matmul=onednn), and code that
+torch.compile traces takes MKL's products whatever the process chose.
 
 The backend is one setting of the process, as torch's thread count is: a run sets it before it
 builds its nets (`use`).
@@ -87,14 +88,19 @@ class OneDNNAffine(torch.autograd.Function):
         return grad_b, grad_x, grad_w
 
 
+def _onednn_now() -> bool:
+    """oneDNN where it was chosen, never in code torch.compile traces (its gradients would be wrong there)."""
+    return _backend == "onednn" and not torch.compiler.is_compiling()
+
+
 def baddbmm(b: torch.Tensor, x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
     """b + x @ w for E members on the chosen backend: x (E, B, in), w (E, in, out), b (E, 1, out)."""
-    return OneDNNAffine.apply(b, x, w) if _backend == "onednn" else torch.baddbmm(b, x, w)
+    return OneDNNAffine.apply(b, x, w) if _onednn_now() else torch.baddbmm(b, x, w)
 
 
 def bmm(x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
     """x @ w for E members on the chosen backend, outside autograd (inside a backward of our own)."""
-    return _members_bmm(x, w) if _backend == "onednn" else torch.bmm(x, w)
+    return _members_bmm(x, w) if _onednn_now() else torch.bmm(x, w)
 
 
 def product_rates(members: int, batch: int, fan_in: int, fan_out: int, names=BACKENDS,

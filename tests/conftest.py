@@ -3,3 +3,15 @@ import warnings
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 warnings.filterwarnings("ignore", message=".*precision lowered.*")
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def products_on_mkl():
+    """Each test starts with the products on MKL: a run sets the backend for its whole process
+    (mave/products.py), and a run of an earlier test in the same worker must not choose a later one's."""
+    import sys
+    if "mave.products" in sys.modules:
+        sys.modules["mave.products"].use("mkl")
+    yield

@@ -202,6 +202,11 @@ def test_the_primary_family_is_holm_corrected_and_answers_first(tmp_path):
     assert "for 80% power" in first.split("mave-lin-squashed")[1]  # planned by power, not by the interval's edge
     # an uncorrected 5% errs one time in twenty only where the arms do not differ, and shared arms err together
     assert "would be decided by chance alone" not in first and "err together" in first
+    decided = [line for line in first.split("**What else is decided**")[1].splitlines() if line.startswith("- ")]
+    assert any("Welch [" in line for line in decided)
+    for line in decided:  # the deciding interval first, the bootstrap after it and labelled
+        if "Welch [" in line:
+            assert line.index("Welch [") < line.index("final return") and "(bootstrap, decides nothing)" in line
 
 
 def test_two_primary_families_are_each_holm_corrected_on_their_own_and_labelled(tmp_path):

@@ -47,7 +47,7 @@ def test_onednn_values_and_gradients_are_mkls_within_float32_rounding(case):
         assert m is not None and d is not None
         scale = m.abs().max().clamp_min(1e-6)
         assert ((d - m).abs().max() / scale).item() < 1e-5
-    assert products.backend() == "mkl"  # `using` gives the setting back
+    assert products.backend() == "mkl"  # `using` gives the setting back (each test starts on MKL: conftest)
 
 
 def test_onednn_product_is_not_mkls_by_accident():
@@ -117,3 +117,15 @@ def test_a_run_records_its_backend_in_config_json_and_its_log(tmp_path, capsys):
     chosen = json.loads((auto / "config.json").read_text())["matmul"]
     assert chosen["backend"] in products.BACKENDS and set(chosen["gflops"]) == set(products.BACKENDS)
     assert chosen["chosen_by"].startswith("timing")
+
+
+def test_compiled_code_never_takes_onednn_even_where_the_process_chose_it():
+    """A process whose eager run chose oneDNN may compile another update later (a sweep's worker):
+    the traced products stay MKL's, so the compiled gradients are right."""
+    x, w, b = torch.randn(2, 8, 5), torch.randn(2, 5, 3, requires_grad=True), torch.randn(2, 1, 3)
+    def loss(w):
+        return products.baddbmm(b, x, w).square().sum()
+    with products.using("onednn"):
+        torch.compiler.reset()
+        got = torch.compile(torch.func.grad(loss), fullgraph=True, backend="eager")(w)
+    torch.testing.assert_close(got, torch.func.grad(loss)(w), rtol=1e-5, atol=1e-5)

@@ -96,10 +96,19 @@ def per_run(df: pd.DataFrame) -> pd.DataFrame:
                      "at_t1": online["return_mean"].iloc[-n:].mean() if n else np.nan,
                      "offline": bool((run["phase"] == "offline").any()),
                      "q_bias": late["q_bias"].dropna().mean() if late["q_bias"].notna().any() else np.nan,
+                     # claim 7's other window and scale: the last 10% of the q_bias points; the returns
+                     # over the second half, which q_bias is measured against
+                     "q_bias_last": last_tenth(run["q_bias"]), "return_late": late["return_mean"].mean(),
                      "state_mse": last("model_state_mse"), "reward_mse": last("model_reward_mse"),
                      "k_end": last("k"), "std_max": run["policy_std"].max(),
                      "last_step": int(run["step"].max())})
     return pd.DataFrame(rows)
+
+
+def last_tenth(column: pd.Series) -> float:
+    """The mean of a column's last 10% of measured values (at least one), NaN without any."""
+    v = column.dropna()
+    return float(v.iloc[-max(1, int(np.ceil(0.1 * len(v)))):].mean()) if len(v) else np.nan
 
 
 def values(runs: pd.DataFrame, algo: str, env: str, col: str) -> np.ndarray:
@@ -271,6 +280,16 @@ def q_bias_claim(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> 
     lo, hi = stats.welch_ci(np.abs(x), np.abs(y))
     size = "smaller" if hi < 0 else "larger" if lo > 0 else "not shown different"
     sign_a, sign_b = bias_words(x), bias_words(y)
+    # the same on the last 10% of the q_bias points, and each arm's bias against its own return scale
+    xl, yl = values(runs, a, env, "q_bias_last"), values(runs, b, env, "q_bias_last")
+    lo_l, hi_l = stats.welch_ci(np.abs(xl), np.abs(yl)) if min(len(xl), len(yl)) >= MIN_RUNS_VERDICT else (np.nan, np.nan)
+    size_l = "smaller" if hi_l < 0 else "larger" if lo_l > 0 else "not shown different"
+    scale = {arm: np.abs(values(runs, arm, env, "return_late")).mean() for arm in (a, b)}
+    relative = ", ".join(f"{arm} {v.mean() / scale[arm]:+.1%}" for arm, v in ((a, x), (b, y)) if scale[arm] > 0)
+    windows = (f"window: the mean over evaluations past half the run; relative to each arm's mean return there: "
+               f"{relative}; over the last 10% of its points instead: {a} {xl.mean():.1f} ({bias_words(xl)}), "
+               f"{b} {yl.mean():.1f} ({bias_words(yl)}), size {size_l} (Welch [{lo_l:.1f}, {hi_l:.1f}]): the windows "
+               + ("agree" if (size_l, bias_words(yl)) == (size, sign_b) else "disagree"))
     if sign_b == "overestimates":
         result = {"smaller": "reproduced", "larger": "contradicted"}.get(size, "not shown")
     else:
@@ -279,7 +298,7 @@ def q_bias_claim(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> 
         result = f"not testable: {b} does not overestimate here ({sign_b}); {what}"
     return row(claim, env, f"bias size {a} - {b}", f"{len(x)} / {len(y)}", budget,
                f"q_bias {a} {x.mean():.1f} ({sign_a}), {b} {y.mean():.1f} ({sign_b}); size of the bias: "
-               + fmt(*interval(np.abs(x), np.abs(y))), "",
+               + fmt(*interval(np.abs(x), np.abs(y))) + f"; {windows}", "",
                result, "this budget", named_interval("Welch on the size", lo, hi))
 
 

@@ -61,6 +61,10 @@ def test_claims_table_verdicts(tmp_path):
     assert find(table, "1.", "mave-lin - mbpo")["verdict"].startswith("undecided: too few runs (mbpo 0")
     assert find(table, "5.", "mave-offline-mid")["verdict"] == "contradicted at 10k steps"  # it lost half off-line
     assert find(table, "7.", "bias size mave-lin - sac")["verdict"] == "reproduced at 10k steps"  # sac overestimates, mave-lin less
+    bias = find(table, "7.", "bias size mave-lin - sac")["final return"]
+    # its window named, each arm's bias against its own return scale, and the other window's reading
+    assert "window: the mean over evaluations past half the run" in bias and "relative to each arm's mean return" in bias
+    assert "over the last 10% of its points instead" in bias and ("the windows agree" in bias or "the windows disagree" in bias)
     slow = find(table, "H.", "mave-lin-slow - mave-lin")
     boot_lo = float(slow["final return"].split("[")[1].split(",")[0])
     welch_lo = float(slow["test (fixes the verdict)"].split("[")[1].split(",")[0])

@@ -406,6 +406,11 @@ def primary_family(runs: pd.DataFrame, plan: dict | None, key: str = "primary") 
                      "p": stats.welch_p(x, y) if enough else np.nan, "_x": x, "_y": y,
                      "_budget": budget_words(runs[runs["algo"].isin((a, b)) & (runs["env"] == env)]),
                      "_planned": min(planned.get((a, env), 0), planned.get((b, env), 0))})
+    for r in rows:  # a rank-based reading beside the fixed test: where the two part, a run or two decides the row
+        x, y = r["_x"], r["_y"]
+        r["rank check (sensitivity)"] = (f"P(MAVE > SAC) {stats.probability_of_improvement(x, y):.2f}, "
+                                         f"Mann-Whitney p {stats.mann_whitney_p(x, y):.3g}"
+                                         if min(len(x), len(y)) >= MIN_RUNS_VERDICT else "")
     confirmatory = family.get("confirmatory") or {}
     for r, c in zip(rows, comparisons):
         if c["task"] in confirmatory:
@@ -430,6 +435,8 @@ def primary_family(runs: pd.DataFrame, plan: dict | None, key: str = "primary") 
                                          "over 1,000 runs an arm at the measured difference; the paper's 1M-3M steps")
         r["verdict"] += stats.interim(min(len(x), len(y)), want)
     out = pd.DataFrame(rows)
+    if not out.empty:  # after the verdict: it decides nothing
+        out["rank check (sensitivity)"] = out.pop("rank check (sensitivity)")
     if "confirmatory part" in out:  # last, labelled: it decides nothing, it shows what the later runs say
         label = "confirmatory part: the runs after the family was fixed (uncorrected)"
         out[label] = out.pop("confirmatory part").fillna("")

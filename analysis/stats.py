@@ -256,6 +256,13 @@ def probability_of_improvement(x: np.ndarray, y: np.ndarray):
     return float(out) if np.ndim(out) == 0 else out
 
 
+def mann_whitney_p(x: np.ndarray, y: np.ndarray) -> float:
+    """The two-sided Mann-Whitney U test's p (exact where scipy can be): a rank test that one run far
+    from the rest cannot move much, beside Welch's, which it can."""
+    from scipy.stats import mannwhitneyu
+    return float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
+
+
 def too_few(*counts: int) -> str:
     """The reason an interval is left blank, or "" when every count is at least MIN_RUNS_INTERVAL."""
     low = min(counts) if counts else 0

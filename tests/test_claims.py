@@ -476,3 +476,20 @@ def test_a_family_fixed_with_part_of_its_runs_in_shows_its_confirmatory_part_alo
     assert words.startswith("seeds 5-9 (5 / 5): ") and float(words.split("p ")[-1]) > 0.05
     assert family["verdict"].iloc[0].startswith("reproduced")  # all ten: the early seeds' lead decides it
     assert "confirmatory" not in "".join(claims.primary_family(runs, {"primary": {**plan["primary"], "confirmatory": {}}}))
+
+
+def test_a_primary_row_shows_a_rank_check_beside_welch(tmp_path):
+    """One far run moves Welch's test and hardly moves a rank test: the row shows both, the rank
+    check labelled as a sensitivity reading (here Welch does not decide and Mann-Whitney is small)."""
+    from scipy.stats import mannwhitneyu
+    mave = [100.0, 110.0, 120.0, 130.0, 140.0, 150.0, 3000.0]  # one run far above the rest
+    sac = [300.0, 310.0, 320.0, 330.0, 340.0, 350.0, 360.0]
+    for seed, (m, s_) in enumerate(zip(mave, sac)):
+        write_run(tmp_path, "mave-lin", "Hopper-v5", seed, STEPS, [m] * 10, profile="evidence")
+        write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [s_] * 10, profile="evidence")
+    plan = {"primary": {"level": 0.05, "comparisons": [{"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin", "sac"]}]}}
+    runs = claims.per_run(claims.complete_runs(claims.load_runs(tmp_path, "evidence")))
+    row = claims.primary_family(runs, plan).iloc[0]
+    assert row["verdict"] == "undecided at this budget"
+    p = mannwhitneyu(mave, sac, alternative="two-sided").pvalue
+    assert row["rank check (sensitivity)"] == f"P(MAVE > SAC) {1 / 7:.2f}, Mann-Whitney p {p:.3g}" and p < 0.05

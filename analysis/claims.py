@@ -742,7 +742,8 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
             "interval of zero width; a row appears only on a task where each of its arms has a run in the "
             f"record. {tested} rows have a test: the primary rows take the family's Holm-corrected verdict; "
             "the rest are secondary, each at an uncorrected 5%, and exploratory.", "",
-            f"Versions the runs recorded (config.json): {versions_words(results)}.", "",
+            f"Versions the runs of profile `{PROFILE}` recorded (config.json, every run folder of the profile; "
+            f"the other profiles' runs are in their own tables below): {versions_words(Path(results) / PROFILE)}.", "",
             f"Commits: {commits_words(list(per_run_rows['commit'])) if not runs.empty else 'no runs'}.", "",
             "Verdicts: " + (", ".join(f"{n} {v}" for v, n in sorted(verdicts.items())) or "none") + ".", "",
             markdown(table) if not table.empty else "(no claim could be computed: no runs)", "",

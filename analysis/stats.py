@@ -148,6 +148,27 @@ def welch_power_at(vx: float, vy: float, diff: float, n: int, alpha: float) -> f
     return float(nct.sf(crit, df, shift) + nct.cdf(-crit, df, shift))
 
 
+def equivalence_power_at(vx: float, vy: float, diff: float, bound: float, n: int, level: float = 0.90) -> float:
+    """The chance that Welch's `level` interval of the difference lies inside +-bound with n runs an
+    arm, if the true difference is `diff` and the variances are vx and vy, taken as known (a normal
+    difference; the interval's own t width at Welch's df)."""
+    from scipy.stats import norm
+    se = np.sqrt((vx + vy) / n)
+    half = student_t.ppf(0.5 + level / 2, welch_df_equal_arms(vx, vy, n)) * se
+    return float(max(0.0, norm.cdf((bound - half - diff) / se) - norm.cdf((-bound + half - diff) / se)))
+
+
+def runs_for_equivalence(x: np.ndarray, y: np.ndarray, bound: float, level: float = 0.90, power: float = 0.8,
+                         most: int = 1000) -> int | None:
+    """The fewest runs an arm at which the equivalence test (the `level` interval inside +-bound) says
+    equivalent with probability `power`, if the true difference and variances are the measured ones;
+    None where the measured difference is itself outside the margin, or beyond `most`."""
+    vx, vy, diff = np.var(x, ddof=1), np.var(y, ddof=1), np.mean(x) - np.mean(y)
+    if abs(diff) >= bound or np.isnan(vx + vy):
+        return None
+    return next((n for n in range(2, most + 1) if equivalence_power_at(vx, vy, diff, bound, n, level) >= power), None)
+
+
 def runs_for_power(x: np.ndarray, y: np.ndarray, alpha: float, power: float = 0.8, most: int = 1000) -> int | None:
     """The fewest runs an arm at which Welch's test at `alpha` finds the difference with probability
     `power`, if the true difference and the arms' variances are what x and y measured (an assumption:

@@ -50,10 +50,10 @@ def read_grid(path: Path = GRID) -> tuple[list[tuple[str, str]], dict[str, float
 
 
 def runs_needed(x: np.ndarray, y: np.ndarray, bound: float, level: float = 0.90, most: int = 1000) -> int | None:
-    """Runs an arm for the `level` Welch interval of the difference to fit inside +-bound, at the
-    measured difference and variances; None where the measured difference is itself outside it."""
-    diff = abs(x.mean() - y.mean())
-    return stats.runs_for_half_width(x.var(ddof=1), y.var(ddof=1), bound - diff, level, most) if diff < bound else None
+    """Runs an arm at which the `level` Welch interval of the difference fits inside +-bound with 80%
+    power, at the measured difference and variances; None where the measured difference is itself
+    outside it (stats.runs_for_equivalence)."""
+    return stats.runs_for_equivalence(x, y, bound, level, 0.8, most)
 
 
 def verdict(x: np.ndarray, y: np.ndarray, threshold: float, ours: str, theirs: str,
@@ -84,9 +84,12 @@ def verdict(x: np.ndarray, y: np.ndarray, threshold: float, ours: str, theirs: s
     runs = f"{n} runs" if len(x) == len(y) else f"{len(x)} and {len(y)} runs"
     if margin is None:
         return f"not shown different with {runs}"
-    need = runs_needed(x, y, margin * abs(y.mean()))
-    return (f"not shown equal with {runs} (about {need} an arm needed)" if need
-            else f"not shown equal with {runs} (the measured difference is outside the margin)")
+    bound = margin * abs(y.mean())
+    need = runs_needed(x, y, bound)
+    if need:
+        return f"not shown equal with {runs} (about {need} an arm for 80% power, if the difference and spread are as measured)"
+    return (f"not shown equal with {runs} (the measured difference, {x.mean() - y.mean():.0f}, lies outside the "
+            f"margin of +-{bound:.0f}: more runs would move this toward a difference, not toward equal)")
 
 
 def settings_differ(ours: list[dict], theirs: list[dict]) -> str:

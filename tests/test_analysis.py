@@ -384,14 +384,25 @@ def test_equivalence_rule_can_say_equivalent_different_and_how_many_runs():
     wide = np.array([300.0, 1700.0, 600.0, 1400.0, 1000.0])
     got = validation.verdict(wide, ref, 300.0, "a", "b", 0.2)
     need = validation.runs_needed(wide, ref, 200.0)
-    assert got == f"not shown equal with 5 runs (about {need} an arm needed)" and need > 5
-    # at `need` runs an arm the 90% interval's half-width fits inside the margin, one fewer does not
-    vx, vy = wide.var(ddof=1), ref.var(ddof=1)
+    assert got == (f"not shown equal with 5 runs (about {need} an arm for 80% power, if the difference and "
+                   "spread are as measured)") and need > 5
+    # planned by power: at `need` runs an arm the equivalence test says equivalent 80% of the time, one
+    # fewer less; more than the n at which the expected interval just fits, where it decides about half the time
+    vx, vy, diff = wide.var(ddof=1), ref.var(ddof=1), wide.mean() - ref.mean()
     df = lambda n: (n - 1) * (vx + vy) ** 2 / (vx**2 + vy**2)  # noqa: E731  (Welch's, equal arms)
     half = lambda n: student_t.ppf(0.95, df(n)) * np.sqrt((vx + vy) / n)  # noqa: E731
-    assert half(need) < 200 <= half(need - 1)
+    assert stats.equivalence_power_at(vx, vy, diff, 200.0, need) >= 0.8 > stats.equivalence_power_at(vx, vy, diff, 200.0, need - 1)
+    edge = next(n for n in range(2, 1000) if half(n) < 200 - abs(diff))
+    assert need > edge and stats.equivalence_power_at(vx, vy, diff, 200.0, edge) < 0.6
+    sim = np.random.default_rng(0)  # the power as simulated, at `need`
+    a, b = sim.normal(diff, np.sqrt(vx), (20_000, need)), sim.normal(0.0, np.sqrt(vy), (20_000, need))
+    d, se = a.mean(1) - b.mean(1), np.sqrt(a.var(1, ddof=1) / need + b.var(1, ddof=1) / need)
+    assert abs(np.mean(np.abs(d) + student_t.ppf(0.95, 2 * need - 2) * se < 200.0) - 0.8) < 0.04
     far = np.array([1300.0, 1350.0, 1150.0, 1450.0, 950.0])  # measured difference (240) beyond the margin
     assert validation.runs_needed(far, ref, 200.0) is None
+    label = validation.verdict(np.array([500.0, 1900.0, 800.0, 1600.0, 1400.0]), ref, 300.0, "a", "b", 0.2)
+    assert label == ("not shown equal with 5 runs (the measured difference, 240, lies outside the margin of +-200: "
+                     "more runs would move this toward a difference, not toward equal)")
     # arms of unequal size name both counts
     assert validation.verdict(wide[:4], ref, 300.0, "a", "b", 0.2).startswith("not shown equal with 4 and 5 runs")
 

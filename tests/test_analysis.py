@@ -361,7 +361,7 @@ def test_welch_interval_matches_scipys_test_and_covers_the_truth():
     assert all(np.isnan(stats.welch_ci(np.full(3, 5.0), np.full(3, 2.0))))
     from analysis.claims import CLAIMS, verdict
     assert verdict(CLAIMS["1"], 1, *stats.welch_ci(np.full(3, 5.0), np.full(3, 2.0))) == "undecided at this budget"
-    assert verdict(CLAIMS["7"], -1, *stats.welch_ci(np.full(3, 1.0), np.full(3, 2.0))) == "not reproduced"
+    assert verdict(CLAIMS["7"], -1, *stats.welch_ci(np.full(3, 1.0), np.full(3, 2.0))) == "not shown"  # an interval across 0 shows nothing either way
     assert all(np.isnan(stats.welch_ci(np.array([1.0]), y))) and all(np.isnan(stats.t_ci(np.array([1.0]))))
 
 

@@ -35,11 +35,16 @@ def recorded_rates(path: Path | None = None) -> dict[tuple[str, str], float]:
     return rates_of(read_record(path))
 
 
-def rates_of(record: dict) -> dict[tuple[str, str], float]:
-    """(agent, env) -> steps/s of a bench record's contents."""
+def rates_of(record: dict, kind: str | None = None) -> dict[tuple[str, str], float]:
+    """(agent, env) -> steps/s of a bench record's contents: a rate measured on this machine's kind of
+    CPU (`kind`, default this one's) wins over one measured on another kind."""
+    from mave.runlog import cpu_kind
+
+    kind = kind or cpu_kind()
     # make bench's pairs first; make bench-plan's single cells where no pair measured the algorithm
     rates = {(m["algo"], m["env"]): float(m["sps"]) for m in record.get("plan", [])}
-    rates.update({(m["algo"], m["env"]): float(m["sps"]) for pair in record.get("pairs", []) for m in pair})
+    pairs = sorted(record.get("pairs", []), key=lambda pair: pair[0].get("cpu_kind") == kind)  # this kind's last
+    rates.update({(m["algo"], m["env"]): float(m["sps"]) for pair in pairs for m in pair})
     return with_model_fits(rates, record)
 
 

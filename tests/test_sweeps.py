@@ -330,3 +330,12 @@ def test_the_1m_profile_keeps_the_evidence_proportions_at_a_third_of_the_paper_b
         (1_000_000, 333_333, 1000, 10, 10_000)
     assert cfg.total_steps // (cfg.eval_interval * cfg.qbias_every) == 20  # q_bias at 20 points a run
     assert lin.k_schedule == "linear" and build_config("sac", "Hopper-v5", 0, "evidence-1m").t1 == 166_667
+
+
+def test_a_bench_rate_of_this_kind_of_cpu_wins_over_another_kinds():
+    from sweeps.cost import rates_of
+    row = lambda kind, sps: [{"algo": "sac-ref", "env": "Hopper-v5", "sps": sps, "cpu_kind": kind},  # noqa: E731
+                             {"algo": "sbx-sac-ref", "env": "Hopper-v5", "sps": 100.0, "cpu_kind": kind}]
+    record = {"pairs": [row("AuthenticAMD-26-AVX512", 114.0), row("GenuineIntel-6-AVX512", 140.0)]}
+    assert rates_of(record, "AuthenticAMD-26-AVX512")[("sac-ref", "Hopper-v5")] == 114.0
+    assert rates_of(record, "GenuineIntel-6-AVX512")[("sac-ref", "Hopper-v5")] == 140.0

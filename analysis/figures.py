@@ -8,6 +8,7 @@ per algorithm in every figure. An incomplete run is drawn as far as it got and e
 """
 from __future__ import annotations
 
+import textwrap
 import warnings
 from pathlib import Path
 
@@ -137,7 +138,6 @@ def not_run_words(algos: list[str], env: str, costs: dict[tuple[str, str], float
     """The panel's note of its curves that have no run on `env`, with one run's core-hours by make
     plan where the record has them: "not run (core-hours a run by make plan): mbpo 7, td3 0.13, sac-ref",
     wrapped to the panel."""
-    import textwrap
     costs = costs or {}
     names = [a + (f" {costs[(a, env)]:.2g}" if (a, env) in costs else "") for a in algos]
     head = "not run (core-hours a run by make plan): " if any((a, env) in costs for a in algos) else "not run: "

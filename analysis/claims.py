@@ -87,28 +87,21 @@ def per_run(df: pd.DataFrame) -> pd.DataFrame:
     for (algo, env, seed), run in df.groupby(["algo", "env", "seed"], sort=True):
         run = run.sort_values("step")
         online = run[run["phase"] == "online"]
-        n = max(1, int(np.ceil(0.1 * len(online)))) if len(online) else 0
         late = run[run["step"] > run["step"].max() / 2]
         last = lambda col: run[col].dropna().iloc[-1] if run[col].notna().any() else np.nan  # noqa: E731
         rows.append({"algo": algo, "env": env, "seed": seed,
                      "final_return": finals.loc[(algo, env, seed), "final_return"],
                      "auc": areas.loc[(algo, env, seed), "auc"],
-                     "at_t1": online["return_mean"].iloc[-n:].mean() if n else np.nan,
+                     "at_t1": stats.last_fraction_mean(online["return_mean"]),
                      "offline": bool((run["phase"] == "offline").any()),
                      "q_bias": late["q_bias"].dropna().mean() if late["q_bias"].notna().any() else np.nan,
                      # claim 7's other window and scale: the last 10% of the q_bias points; the returns
                      # over the second half, which q_bias is measured against
-                     "q_bias_last": last_tenth(run["q_bias"]), "return_late": late["return_mean"].mean(),
+                     "q_bias_last": stats.last_fraction_mean(run["q_bias"]), "return_late": late["return_mean"].mean(),
                      "state_mse": last("model_state_mse"), "reward_mse": last("model_reward_mse"),
                      "k_end": last("k"), "std_max": run["policy_std"].max(),
                      "last_step": int(run["step"].max())})
     return pd.DataFrame(rows)
-
-
-def last_tenth(column: pd.Series) -> float:
-    """The mean of a column's last 10% of measured values (at least one), NaN without any."""
-    v = column.dropna()
-    return float(v.iloc[-max(1, int(np.ceil(0.1 * len(v)))):].mean()) if len(v) else np.nan
 
 
 def values(runs: pd.DataFrame, algo: str, env: str, col: str) -> np.ndarray:

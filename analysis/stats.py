@@ -26,14 +26,20 @@ MIN_RUNS_INTERVAL = 5  # fewer runs: an interval would be little more than the r
 REFERENCE_SCORES = Path(__file__).resolve().parent / "reference_scores.csv"
 
 
+def last_fraction_mean(values: pd.Series, window: float = 0.1) -> float:
+    """The mean of a series' last `window` fraction of measured values (at least one), NaN without any:
+    the final return's rule, for any column."""
+    v = values.dropna()
+    return float(v.iloc[-max(1, int(np.ceil(window * len(v)))):].mean()) if len(v) else np.nan
+
+
 def final_returns(df: pd.DataFrame, window: float = 0.1) -> pd.DataFrame:
     """Per run: the mean return over its last `window` fraction of evaluations (at least one)."""
     rows = []
     for (profile, algo, env, seed), run in df.groupby(["profile", "algo", "env", "seed"], sort=True):
         run = run.sort_values("step")
-        n = max(1, int(np.ceil(window * len(run))))
         rows.append({"profile": profile, "algo": algo, "env": env, "seed": seed,
-                     "final_return": float(run["return_mean"].iloc[-n:].mean()),
+                     "final_return": last_fraction_mean(run["return_mean"], window),
                      "last_step": int(run["step"].iloc[-1]), "evaluations": len(run)})
     return pd.DataFrame(rows, columns=["profile", "algo", "env", "seed", "final_return",
                                        "last_step", "evaluations"])

@@ -47,7 +47,7 @@ def task_schedule(env_id: str, override: str) -> tuple[int, int, int, int]:
 
 def not_terminated(env_id: str, s_next: torch.Tensor) -> torch.Tensor:
     """The task's own termination rule (mave.terminals) on predicted next states; a non-finite
-    prediction also ends its rollout, so a diverging model cannot fill the model buffer."""
+    state counts as terminated (`MBPO.rollout` also keeps it out of the model buffer)."""
     rule = alive_rule(env_id)
     finite = torch.isfinite(s_next).all(-1)
     return finite if rule is None else finite & rule(s_next)
@@ -132,11 +132,29 @@ class MBPO(SAC):
     def model_buffer_capacity(self, t: int) -> int:
         """Rollouts per epoch times the rollout length times retained epochs: at the current length
         (MBPO's _reallocate_model_pool) or at the schedule's longest; capped by mbpo_max_model_buffer."""
-        cfg = self.cfg
-        length = (rollout_length(self.epoch(t), self.schedule) if cfg.mbpo_model_buffer == "current"
+        length = (rollout_length(self.epoch(t), self.schedule) if self.cfg.mbpo_model_buffer == "current"
                   else max(self.schedule[2], self.schedule[3]))
+        return self.model_buffer_rows(self.cfg, length)
+
+    @staticmethod
+    def model_buffer_rows(cfg, length: int) -> int:
         capacity = cfg.mbpo_rollouts_per_step * cfg.mbpo_epoch_length * cfg.mbpo_retain_epochs * length
         return min(capacity, cfg.mbpo_max_model_buffer) if cfg.mbpo_max_model_buffer else capacity
+
+    @staticmethod
+    def extra_buffer_rows(cfg) -> int:
+        """The model buffer at the schedule's longest rollouts."""
+        schedule = task_schedule(cfg.env, cfg.mbpo_schedule)
+        return MBPO.model_buffer_rows(cfg, max(schedule[2], schedule[3]))
+
+    @staticmethod
+    def cost_unknown(cfg) -> str:
+        """Without a cap on a fit's updates (mbpo-ref), each fit retrains on the whole buffer until its
+        holdout stalls, so a step's cost grows with the buffer (docs/validation's mbpo-ref
+        model_fits.csv: `updates` per fit against `real_rows`): the bench's first steps do not price it."""
+        if cfg.mbpo_max_updates:
+            return ""
+        return "its model fits have no cap on their updates and grow with its buffer; the bench times its first steps only"
 
     def model_data(self, s, a, r, s_next) -> tuple[torch.Tensor, torch.Tensor]:
         """The ensemble's inputs (s, a) and targets (s' - s, r), on the model's dims of s."""
@@ -230,8 +248,10 @@ class MBPO(SAC):
     @torch.no_grad()
     def rollout(self, buffer: ReplayBuffer, t: int, generator: torch.Generator) -> dict:
         """Branched rollouts of the current policy in the model, from real states, into the model buffer.
-        Returns their length, how many imagined steps they added, and how many of their starts the
-        termination rule let run the whole length."""
+        A step whose predicted state or reward is not finite is dropped and ends its rollout: a
+        diverging model cannot put NaN into the SAC targets. Returns their length, how many
+        imagined steps they added, and how many of their starts the termination rule let run the
+        whole length."""
         cfg = self.cfg
         h = rollout_length(self.epoch(t), self.schedule)
         n = cfg.mbpo_rollouts_per_step * cfg.mbpo_train_every
@@ -240,9 +260,10 @@ class MBPO(SAC):
         for _ in range(h):
             a = self.actor.sample(s)[0]
             s_next, r = self.predict(s, a, generator)
-            alive = not_terminated(cfg.env, s_next)
-            self.model_buffer.add_batch(s, a, r, s_next, ~alive)
-            added += len(s)
+            finite = torch.isfinite(s_next).all(-1) & torch.isfinite(r)
+            alive = not_terminated(cfg.env, s_next) & finite
+            self.model_buffer.add_batch(s[finite], a[finite], r[finite], s_next[finite], ~alive[finite])
+            added += int(finite.sum())
             s = s_next[alive]
             if len(s) == 0:
                 break

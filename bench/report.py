@@ -33,14 +33,14 @@ def noise_check(alone: list[float], control: list[float], floor: float = 0.10) -
     ratio = (sum(control) / len(control)) / (sum(alone) / len(alone))
     noise = max(floor, spread(alone), spread(control))
     return ratio, noise, abs(ratio - 1.0) <= noise
-# what a row's name runs: the algorithm and the settings over its paper profile. Ours run the paper
-# profile as it is (the whole update compiled); sac-eager is the same sac with compile off; SB3's
-# SAC runs at Table 1's entropy settings, as the sac it is timed against (its preset is sac-ref's)
+# what a row's name runs: the algorithm and the settings over its paper profile (every row's warm-up
+# the same, bench.throughput.bench_config). Ours run the paper profile as it is (the whole update
+# compiled); sac-eager is the same sac with compile off; SB3's SAC runs at Table 1's entropy
+# settings, as the sac it is timed against (its preset is sac-ref's); sb3-sac-ref is SB3's own at
+# sac-ref's preset (SB3's actor, alpha tuned, no added noise)
 RUNS = {"sac-eager": ("sac", {"compile": "off"}),
         "sb3-sac": ("sb3-sac", {"alpha_tuning": "fixed", "explore_noise": 0.2}),
-        # sac-ref's preset (SB3's actor, alpha tuned, no added noise) against SB3's own at its preset;
-        # the warm-up as every row's, so both time the same steps
-        "sac-ref": ("sac-ref", {"warmup_scale": 1.0}), "sb3-sac-ref": ("sb3-sac", {"warmup_scale": 1.0})}
+        "sb3-sac-ref": ("sb3-sac", None)}
 
 
 def what_runs(name: str) -> tuple[str, dict | None]:

@@ -53,12 +53,10 @@ def profile(algo: str, env: str, warmup: int, steps: int, guard_calls: int = 200
     import torch
 
     from baselines.registry import make_run
-    from sweeps.spec import build_config
 
-    total = warmup + 2 * steps
-    cfg = build_config(algo, env, seed=0, profile="paper", steps=total,
-                       overrides={"warmup_steps": warmup, "eval_interval": steps, "checkpoint_every": 10 * total,
-                                  "eval_episodes": 1, "qbias_episodes": 0, **(sets or {})})
+    from .throughput import bench_config
+
+    cfg = bench_config(algo, env, warmup, steps, sets)
     clock = Clock()
     block = {}
     with tempfile.TemporaryDirectory(prefix="mave-profile-") as tmp:

@@ -14,16 +14,25 @@ import tempfile
 from pathlib import Path
 
 
+def bench_config(algo: str, env: str, warmup: int, steps: int, sets: dict | None = None):
+    """The config a benchmark trains: the paper profile for warmup + 2 steps steps, an evaluation
+    every `steps`, and exactly `warmup` random steps for every algorithm, a preset's warmup_scale
+    (sac-ref's 2, td3-ref's 5, and the SB3 rows that inherit them) set back to 1: both sides of a
+    row then time the same phase of the run."""
+    from sweeps.spec import build_config
+
+    total = warmup + 2 * steps
+    overrides = {"warmup_steps": warmup, "warmup_scale": 1.0, "eval_interval": steps, "checkpoint_every": 10 * total,
+                 "eval_episodes": 1, "qbias_episodes": 0, **(sets or {})}
+    return build_config(algo, env, seed=0, profile="paper", steps=total, overrides=overrides)
+
+
 def measure(algo: str, env: str, warmup: int, steps: int, sets: dict | None = None) -> dict:
     """Train `algo` on `env` for warmup + 2 steps steps on one thread; its steps/s over the last steps."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from baselines.registry import make_run
-    from sweeps.spec import build_config
 
-    total = warmup + 2 * steps
-    overrides = {"warmup_steps": warmup, "eval_interval": steps, "checkpoint_every": 10 * total,
-                 "eval_episodes": 1, "qbias_episodes": 0, **(sets or {})}
-    cfg = build_config(algo, env, seed=0, profile="paper", steps=total, overrides=overrides)
+    cfg = bench_config(algo, env, warmup, steps, sets)
     with tempfile.TemporaryDirectory(prefix="mave-bench-") as tmp:
         make_run(cfg, Path(tmp)).run()
         with open(Path(tmp) / "eval.csv", newline="") as f:

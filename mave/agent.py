@@ -122,6 +122,16 @@ class ActorCritic:
         """(file name, columns, rows keyed by step) an agent logs beside eval.csv since the last call."""
         return []
 
+    @staticmethod
+    def extra_buffer_rows(cfg) -> int:
+        """Transitions the agent holds beside the replay buffer at most (MBPO's model buffer), for `mave plan`."""
+        return 0
+
+    @staticmethod
+    def cost_unknown(cfg) -> str:
+        """Why a bench rate of the run's first steps cannot price the whole run; empty where it can."""
+        return ""
+
     def sample_batch(self, buffer: ReplayBuffer, batch_size: int, generator: torch.Generator) -> Batch:
         return buffer.sample(batch_size, generator)
 

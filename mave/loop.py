@@ -190,11 +190,17 @@ class Trainer:
                    wall_time_s=round(self.wall_time, 3),
                    sps=round(self.steps_since_eval / self.train_time, 2) if self.train_time > 0 else None)
         self.log.append(row)
-        for name, columns, rows in self.agent.take_logs():
-            runlog.record_by_step(self.run_dir / name, columns, rows)
+        self.write_side_logs()
         self.heartbeat(row["sps"])
         self.loss_sums, self.loss_counts = {}, {}
         self.train_time, self.steps_since_eval = 0.0, 0
+
+    def write_side_logs(self) -> None:
+        """The agent's rows since the last call (MBPO's model fits) into their CSVs: at each
+        evaluation and before each checkpoint, which does not hold them, so a kill after a
+        checkpoint loses none (a resume redoes later steps, and record_by_step replaces their rows)."""
+        for name, columns, rows in self.agent.take_logs():
+            runlog.record_by_step(self.run_dir / name, columns, rows)
 
     def record_std_forces(self) -> None:
         """`record_std_forces`: the std's two forces now, out of the training time and its RNG."""
@@ -214,6 +220,7 @@ class Trainer:
         return self.ckpt_path.with_name("state.prev.pt")
 
     def save_checkpoint(self) -> None:
+        self.write_side_logs()
         np_state = np.random.get_state(legacy=False)
         state = {
             "t": self.t, "episodes": self.episodes, "rows": len(self.log.rows),

@@ -108,10 +108,13 @@ def product_rates(members: int, batch: int, fan_in: int, fan_out: int, names=BAC
     """GFLOP/s of one layer's forward and backward products, (members, batch, fan_in) by
     (members, fan_in, fan_out), on each backend of `names`: the best of `rounds` timings of about
     `seconds` each, the backends taking turns so that a change in the machine's load falls on all."""
-    x = torch.randn(members, batch, fan_in, requires_grad=True)
-    w = torch.randn(members, fan_in, fan_out, requires_grad=True)
-    b = torch.randn(members, 1, fan_out, requires_grad=True)
-    g = torch.randn(members, batch, fan_out)
+    # from a generator of its own: a run times this after it seeds torch, and only its process's
+    # first run of a shape does (`choose` is cached), so a draw here would change that run's nets
+    gen = torch.Generator().manual_seed(0)
+    x = torch.randn(members, batch, fan_in, generator=gen).requires_grad_()
+    w = torch.randn(members, fan_in, fan_out, generator=gen).requires_grad_()
+    b = torch.randn(members, 1, fan_out, generator=gen).requires_grad_()
+    g = torch.randn(members, batch, fan_out, generator=gen)
 
     def timed(name: str, reps: int) -> float:
         with using(name):

@@ -143,16 +143,21 @@ def plan_cost(args) -> None:
 
     from . import cost, runner
 
+    from .cluster import walltime_hours
+
     jobs = parse_jobs(args.jobs)
+    walltime = args.cluster_walltime if args.cluster == "slurm" else None
     try:
         p = runner.plan(args.grid, args.profile, args.seeds, args.tasks, args.algos, args.sets, Path(args.results))
+        if walltime:
+            walltime_hours(walltime)
     except (ConfigError, EnvError) as err:
         fail(str(err))
     rates = cost.recorded_rates()
     if not rates:
         fail(f"no bench record at {cost.BENCH}; run `make bench` on this machine first")
     print(f"{args.grid} at profile {args.profile}: {len(p.jobs)} runs; steps/s from {cost.BENCH.name}")
-    print(cost.plan_text(list(p.configs.values()), jobs, rates))
+    print(cost.plan_text(list(p.configs.values()), jobs, rates, walltime))
     if args.costs:  # a run's cost per (algorithm, task), for the figures' "not run" notes
         cost.write_costs(Path(args.costs), cost.run_costs(list(p.configs.values()), rates))
         print(f"wrote {args.costs}")

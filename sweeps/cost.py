@@ -78,8 +78,13 @@ def rate_for(cfg: Config, rates: dict) -> tuple[float | None, str]:
     """The recorded steps/s that applies to `cfg`, or None with the reason: the bench record of
     its algorithm (mbpo-ref's own), else of its agent's algorithm, each as bench ran it: at the
     paper profile."""
+    from baselines.registry import AGENTS
+
     from .spec import build_config
 
+    why = AGENTS[cfg.agent].cost_unknown(cfg) if cfg.agent in AGENTS else ""
+    if why:
+        return None, why
     keys = COST_KEYS + AGENT_COST_KEYS.get(cfg.agent, ())
     names = list(dict.fromkeys((cfg.algo, cfg.agent)))
     for name in names:
@@ -143,12 +148,59 @@ def write_costs(path: Path, rows: list[dict]) -> None:
     write_table(path, COST_COLUMNS, kept + rows)
 
 
-def totals(rows: list[dict]) -> tuple[float, int]:
-    """Core-hours of `plan_rows`' runs that have a bench rate, and how many runs have none."""
-    return sum(r["core_hours"] for r in rows), sum(len(r["unknown"]) for r in rows)
+def run_hours(configs: list[Config], rates: dict) -> list[tuple[float, Config]]:
+    """(core-hours, config) of each run that has a rate."""
+    return [(core_seconds(c, sps) / 3600, c) for c in configs for sps in [rate_for(c, rates)[0]] if sps]
 
 
-def plan_text(configs: list[Config], jobs: int, rates: dict) -> str:
+def longest_run(configs: list[Config], rates: dict) -> tuple[float, Config] | None:
+    """The core-hours of the longest run that has a rate, and its config: no sweep ends before it."""
+    priced = run_hours(configs, rates)
+    return max(priced, key=lambda x: x[0]) if priced else None
+
+
+def buffer_bytes(cfg: Config, obs_dim: int, act_dim: int) -> int:
+    """The memory of a run's transitions: its replay buffer and what its agent holds beside it
+    (MBPO's model buffer), float32 rows of s, a, r, s', not_done (mave/buffer.py)."""
+    from baselines.registry import AGENTS
+
+    rows = min(cfg.buffer_size, cfg.total_steps)
+    rows += AGENTS[cfg.agent].extra_buffer_rows(cfg) if cfg.agent in AGENTS else 0
+    return rows * (2 * obs_dim + act_dim + 2) * 4
+
+
+def largest_buffer(configs: list[Config]) -> tuple[int, Config] | None:
+    """The run whose transitions take the most memory, and their bytes."""
+    from mave.envs import dims_of
+
+    dims: dict = {}
+    sized = []
+    for c in configs:
+        key = (c.env, repr(sorted(c.env_kwargs.items())))
+        if key not in dims:
+            dims[key] = dims_of(c)
+        sized.append((buffer_bytes(c, *dims[key]), c))
+    return max(sized, key=lambda x: x[0]) if sized else None
+
+
+def walltime_text(configs: list[Config], rates: dict, walltime: str) -> str:
+    """Whether the runs fit one batch job, and what happens to one that does not."""
+    from .cluster import walltime_hours
+
+    limit = walltime_hours(walltime)
+    priced = run_hours(configs, rates)
+    over = [c for h, c in priced if h > limit]
+    text = (f"on Slurm (--cluster-walltime {walltime}, {limit:g} h): {len(over)} of the {len(priced)} priced runs "
+            f"take longer than one job")
+    if over:
+        text += (". A job's workers retire shortly before its wall time and a new job replaces it "
+                 "(sweeps/cluster.py); a run cut there resumes on another worker from its last checkpoint "
+                 f"(every {over[0].checkpoint_every:,} steps), so it loses at most those steps and no row")
+    return text
+
+
+def plan_text(configs: list[Config], jobs: int, rates: dict, walltime: str | None = None) -> str:
+    """make plan's table and totals: core-hours per algorithm, wall time, the longest run, memory."""
     rows = plan_rows(configs, rates)
     lines = [f"{'algorithm':<18} {'runs':>5} {'env steps':>13} {'core-hours':>11} {'no estimate':>12}"]
     for r in rows:
@@ -156,12 +208,28 @@ def plan_text(configs: list[Config], jobs: int, rates: dict) -> str:
         lines.append(f"{r['algo']:<18} {r['runs']:>5} {r['steps']:>13,} {r['core_hours']:>11.1f} "
                      f"{len(r['unknown']):>12}{why}")
     known, missing = totals(rows)
-    total = f"total: {known:.1f} core-hours, {known / jobs:.1f} h of wall time on {jobs} cores"
+    longest = longest_run(configs, rates)
+    wall = max(known / jobs, longest[0] if longest else 0.0)
+    total = f"total: {known:.1f} core-hours, {wall:.1f} h of wall time on {jobs} cores"
     if missing:
         total += f", for the {sum(r['runs'] for r in rows) - missing} runs with a bench record; " \
                  f"{missing} runs have none, so the real total is larger"
     lines.append(total + ". Training only: evaluation adds 15-60% (docs/BENCHMARKS.md)")
+    if longest:
+        lines.append(f"longest run: {longest[0]:.1f} core-hours ({longest[1].algo} on {longest[1].env}); "
+                     "the wall time is at least that, whatever the cores")
+    biggest = largest_buffer(configs)
+    if biggest:
+        lines.append(f"memory: a run's transitions take up to {biggest[0] / 1e9:.2f} GB ({biggest[1].algo} on "
+                     f"{biggest[1].env}); each of {jobs} parallel runs holds its own")
+    if walltime:
+        lines.append(walltime_text(configs, rates, walltime))
     return "\n".join(lines)
+
+
+def totals(rows: list[dict]) -> tuple[float, int]:
+    """Core-hours of `plan_rows`' runs that have a bench rate, and how many runs have none."""
+    return sum(r["core_hours"] for r in rows), sum(len(r["unknown"]) for r in rows)
 
 
 def summary_line(configs: list[Config], jobs: int | None) -> str:

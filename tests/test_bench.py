@@ -352,3 +352,17 @@ def test_bench_rows_of_two_cpu_kinds_both_stay():
                              {"algo": "sbx-sac-ref", "env": "Hopper-v5", "sps": 100.0, "cpu_kind": kind}]
     record = merged({"pairs": [row("GenuineIntel-6-AVX512", 115.0)]}, [row("AuthenticAMD-26-AVX512", 66.0)], [], None, [])
     assert sorted(p[0]["sps"] for p in record["pairs"]) == [66.0, 115.0]
+
+
+def test_every_row_of_the_bench_takes_the_same_warm_up():
+    """sac-ref, td3-ref and the SB3 rows that inherit their presets scale the warm-up (2x, 5x): the
+    bench sets it back, so both sides of a row time the same steps after the same random phase."""
+    from bench import sbx_ref
+    from bench.report import PAIRS, what_runs
+    from bench.throughput import bench_config
+    names = {name for ours, ref, _, _ in PAIRS for name in (ours, ref) if not sbx_ref.is_sbx(name)}
+    assert {"sac-ref", "sb3-sac-ref", "td3", "sb3-td3", "mbpo-ref"} <= names
+    for name in sorted(names):
+        algo, sets = what_runs(name)
+        cfg = bench_config(algo, "Hopper-v5", 5000, 500, sets)
+        assert (cfg.warmup_steps, cfg.total_steps) == (5000, 6000), name

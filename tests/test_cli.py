@@ -79,3 +79,13 @@ def test_plan_and_status_name_each_bad_input(tmp_path, capsys, verb, flag, value
     lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert err.value.code == 2 and len(lines) == 1 and needle in lines[0], lines
     assert not (tmp_path / "results").exists()
+
+
+def test_plan_names_a_bad_slurm_walltime_in_one_line(tmp_path, capsys):
+    from sweeps.cli import main
+    with pytest.raises(SystemExit) as err:
+        main(["plan", "--profile", "smoke", "--cluster", "slurm", "--cluster-walltime", "two days",
+              "--results", str(tmp_path / "results")])
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert err.value.code == 2 and len(lines) == 1 and "--cluster-walltime 'two days'" in lines[0], lines
+    assert not (tmp_path / "results").exists()

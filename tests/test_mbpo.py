@@ -260,3 +260,21 @@ def test_mbpo_weight_decay_needs_one_value_per_layer():
     from mave.errors import ConfigError
     with pytest.raises(ConfigError, match="one value per layer"):
         resolve({"mbpo_layers": 4, "mbpo_weight_decay": "0.1,0.2"})
+
+
+def test_a_non_finite_prediction_never_enters_the_model_buffer():
+    agent = make()
+    buf = filled_buffer()
+    honest = agent.predict
+
+    def spoiled(s, a, generator):  # rows 0 and 1: a NaN state, an infinite reward
+        s_next, r = honest(s, a, generator)
+        s_next[0, 1], r[1] = float("nan"), float("inf")
+        return s_next, r
+
+    agent.predict = spoiled
+    rolled = agent.rollout(buf, 0, torch.Generator().manual_seed(1))
+    n = agent.model_buffer.size
+    assert n == rolled["model_steps"] == 5 * 10 - 2
+    for x in (agent.model_buffer.s, agent.model_buffer.s_next, agent.model_buffer.r):
+        assert torch.isfinite(x[:n]).all()

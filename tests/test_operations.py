@@ -123,14 +123,17 @@ def test_plan_is_steps_over_the_recorded_rate_and_refuses_without_a_record(tmp_p
     sac = variant.configs[variant.jobs[0]]
     assert sac.compile == "default"
     assert cost.rate_for(dataclasses.replace(sac, algo="sac-variant"), rates) == (50.0, "")
-    # mbpo-ref's own record applies to mbpo-ref; mbpo's record (Table 1's settings) does not
+    # mbpo's record (Table 1's settings, fits capped) prices mbpo; mbpo-ref's fits have no cap and grow
+    # with its buffer, so the bench's first steps price no mbpo-ref run, its own record or not
     record.write_text(json.dumps({"pairs": [[{"algo": "mbpo-ref", "env": "Hopper-v5", "sps": 5.0},
                                              {"algo": "mbpo", "env": "Walker2d-v5", "sps": 30.0}]]}))
     rates = cost.recorded_rates(record)
     ref = plan("figure2-ref", "paper", "0", "Hopper-v5,Walker2d-v5", "mbpo-ref", [], tmp_path)
-    hopper, walker = (ref.configs[j] for j in ref.jobs)
-    assert cost.rate_for(hopper, rates) == (5.0, "")
-    assert cost.rate_for(walker, rates)[0] is None and "updates_per_step" in cost.rate_for(walker, rates)[1]
+    for cfg in (ref.configs[j] for j in ref.jobs):
+        sps, why = cost.rate_for(cfg, rates)
+        assert sps is None and "no cap on their updates" in why
+    mbpo = plan("figure2", "paper", "0", "Walker2d-v5", "mbpo", [], tmp_path)
+    assert cost.rate_for(mbpo.configs[mbpo.jobs[0]], rates) == (30.0, "")
     res = subprocess.run([sys.executable, "-m", "sweeps.cli", "plan", "--profile", "paper", "--results",
                           str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=60,
                          env={**__import__("os").environ, "MAVE_BENCH_RECORD": str(tmp_path / "none.json")})
@@ -216,3 +219,41 @@ def test_no_import_circles():
     for start in graph:
         visit(start, [start])
     assert not cycles, sorted({" -> ".join(c) for c in cycles})[:5]
+
+
+def test_plan_names_the_longest_run_its_memory_and_whether_it_fits_a_slurm_job(tmp_path):
+    from mave.errors import ConfigError
+    from sweeps.cluster import walltime_hours
+
+    rates = {("sac", "Hopper-v5"): 50.0, ("sac", "Humanoid-v5"): 10.0}
+    p = plan("figure2", "paper", "0-3", "Hopper-v5,Humanoid-v5", "sac", [], tmp_path)
+    configs = list(p.configs.values())
+    humanoid = next(c for c in configs if c.env == "Humanoid-v5")
+    one = (humanoid.total_steps - humanoid.warmup_steps) / 10.0 / 3600  # one Humanoid run's core-hours
+    text = cost.plan_text(configs, 16, rates)
+    # 8 runs on 16 cores: the wall time is the longest run, not the total over the cores
+    assert f"{one:.1f} h of wall time on 16 cores" in text
+    assert f"longest run: {one:.1f} core-hours (sac on Humanoid-v5)" in text
+    # Humanoid-v5: 348 observation and 17 action dims; a million float32 rows of s, a, r, s', not_done
+    assert cost.buffer_bytes(humanoid, 348, 17) == 1_000_000 * (2 * 348 + 17 + 2) * 4
+    assert "memory: a run's transitions take up to 2.86 GB (sac on Humanoid-v5)" in text
+    assert walltime_hours("1-12:30:00") == 36.5 and walltime_hours("48:00") == 48
+    with pytest.raises(ConfigError, match="not \\[D-\\]HH:MM"):
+        walltime_hours("two days")
+    hopper = next(c for c in configs if c.env == "Hopper-v5")
+    between = int((hopper.total_steps - hopper.warmup_steps) / 50.0 / 3600) + 1  # past Hopper's, short of Humanoid's
+    assert between < one
+    slurm = cost.walltime_text(configs, rates, f"{between}:00:00")
+    assert "4 of the 8 priced runs take longer than one job" in slurm and "resumes on another worker" in slurm
+    assert "0 of the 8 priced runs" in cost.walltime_text(configs, rates, f"{int(one) + 1}:00:00")
+
+
+def test_slurm_workers_retire_before_the_wall_time_and_jobs_are_replaced():
+    pytest.importorskip("dask_jobqueue")
+    from sweeps.cluster import slurm_cluster
+    cluster = slurm_cluster(cores=2, memory="8GB", walltime="12:00:00", jobs=1, start=False)
+    try:
+        script = cluster.job_script()
+    finally:
+        cluster.close()
+    assert "--lifetime 710m" in script and "--lifetime-stagger 4m" in script

@@ -129,3 +129,23 @@ def test_compiled_code_never_takes_onednn_even_where_the_process_chose_it():
         torch.compiler.reset()
         got = torch.compile(torch.func.grad(loss), fullgraph=True, backend="eager")(w)
     torch.testing.assert_close(got, torch.func.grad(loss)(w), rtol=1e-5, atol=1e-5)
+
+
+def test_timing_the_products_leaves_torchs_random_state_alone():
+    """A run times the products after it seeds torch, and only the first run of a shape in a process
+    does (`choose` is cached): a draw from torch's generator there gave that run other nets."""
+    state = torch.get_rng_state()
+    products.product_rates(2, 16, 16, 16, rounds=1, seconds=0.0005)
+    assert torch.equal(torch.get_rng_state(), state)
+
+
+def test_the_first_run_of_a_process_equals_a_later_one(tmp_path):
+    import csv
+    from sweeps.cli import run_one
+    products.choose.cache_clear()
+    rows = []
+    for name in ("first", "later"):
+        folder = run_one("sac", "Pendulum-v1", 0, "smoke", 300, ["warmup_steps=100", "compile=off"], tmp_path / name)
+        with open(folder / "eval.csv", newline="") as f:
+            rows.append([{k: v for k, v in r.items() if k not in ("wall_time_s", "sps")} for r in csv.DictReader(f)])
+    assert rows[0] == rows[1]

@@ -131,6 +131,29 @@ def test_killed_run_resumes_with_the_same_rows(tmp_path, monkeypatch, algo, comp
         assert all(int(r["model_steps"]) >= int(r["rollouts"]) and float(r["elite_holdout_mse"]) > 0 for r in fits)
 
 
+def test_mbpo_run_killed_after_a_checkpoint_keeps_every_model_fit(tmp_path, monkeypatch):
+    """A kill between a checkpoint and the next evaluation: the fits made since that evaluation
+    were only in memory, and the resumed run starts after them (the checkpoint falls at an episode's
+    end past step 200, so the fit at 200 lies between the evaluation at 200 and the checkpoint)."""
+    sets = ["eval_interval=100", "checkpoint_every=200", "mbpo_rollouts_per_step=20", "mbpo_train_every=50"]
+    whole = run_one("mbpo", "Hopper-v5", 0, "smoke", None, sets, tmp_path / "whole")
+    _, fits = read_rows(whole / "model_fits.csv")
+    original = Trainer.save_checkpoint
+
+    def dies_after_first(self):
+        original(self)
+        if self.t < self.cfg.total_steps:
+            raise KeyboardInterrupt(self.t)
+
+    monkeypatch.setattr(Trainer, "save_checkpoint", dies_after_first)
+    with pytest.raises(KeyboardInterrupt) as killed:
+        run_one("mbpo", "Hopper-v5", 0, "smoke", None, sets, tmp_path / "cut")
+    assert 200 < killed.value.args[0] < 300
+    monkeypatch.setattr(Trainer, "save_checkpoint", original)
+    cut = run_one("mbpo", "Hopper-v5", 0, "smoke", None, sets, tmp_path / "cut")
+    assert read_rows(cut / "model_fits.csv")[1] == fits
+
+
 def test_diverging_run_stops_with_its_reason_and_no_garbage_row(tmp_path):
     from mave.errors import DivergedError
     with pytest.raises(DivergedError, match="non-finite"):

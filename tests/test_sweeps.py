@@ -93,6 +93,31 @@ def test_a_validation_pair_is_one_algorithm_on_every_task_of_its_grid(grid):
             assert {k for k in x if x[k] != y[k]} == {"algo", "agent"}, (grid, ours, theirs, task)
 
 
+@pytest.mark.parametrize("task", ["Hopper-v5", "HalfCheetah-v5"])
+def test_the_sb3_models_are_built_at_the_ref_presets_settings(task):
+    """What SB3 itself was handed, not our configs (which the YAML merge makes equal by construction):
+    its warm-up, SAC's target entropy -|A| and log alpha 0 (alpha 1) with no added noise, TD3's
+    Gaussian noise 0.1, target smoothing and delayed actor."""
+    import gymnasium as gym
+
+    from baselines.sb3 import build_model
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    env = gym.make(task)
+    act_dim = env.action_space.shape[0]
+    sac_cfg, td3_cfg = build_config("sb3-sac", task, 0, "validate"), build_config("sb3-td3", task, 0, "validate")
+    sac, td3 = build_model(sac_cfg, env), build_model(td3_cfg, env)
+    warmup = build_config("sac", task, 0, "validate").warmup_steps  # the profile's; rl-zoo's 2x, sfujim's 5x
+    assert sac.learning_starts == build_config("sac-ref", task, 0, "validate").warmup_steps == 2 * warmup
+    assert sac.target_entropy == -act_dim and float(sac.log_ent_coef.detach()) == 0.0
+    assert sac.action_noise is None
+    assert td3.learning_starts == build_config("td3-ref", task, 0, "validate").warmup_steps == 5 * warmup
+    assert isinstance(td3.action_noise, NormalActionNoise)
+    assert td3.action_noise._sigma.tolist() == [0.1] * act_dim
+    assert (td3.target_policy_noise, td3.target_noise_clip, td3.policy_delay, td3.tau) == (0.2, 0.5, 2, 0.005)
+    env.close()
+
+
 def test_mave_lin_presets_differ_from_mave_only_in_k_and_the_literal_ablations_survive():
     from sweeps.spec import build_config
 
@@ -195,6 +220,54 @@ def test_two_job_sweep_on_a_dask_cluster(tmp_path):
         assert os.getpid() not in {int(x) for x in pids}  # trained on the workers, not here
     finally:
         for proc in (workers, scheduler):
+            proc.terminate()
+            proc.wait(timeout=30)
+
+
+def test_a_run_whose_dask_worker_is_killed_resumes_on_another_to_each_row_once(tmp_path):
+    """What a batch job's wall time does to a run: its worker dies mid-run; Dask hands the run to
+    another worker, which resumes it from its checkpoint, and every row is there once."""
+    pytest.importorskip("distributed")
+    import threading
+
+    port = free_port()
+    bin_dir = Path(sys.executable).parent
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)}
+    procs = [subprocess.Popen([str(bin_dir / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                               "--no-dashboard"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    procs += [subprocess.Popen([str(bin_dir / "dask"), "worker", f"tcp://127.0.0.1:{port}", "--nthreads", "1",
+                                "--no-dashboard"], env=env, cwd=tmp_path, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL) for _ in range(2)]
+    sets = [*FAST, "checkpoint_every=200"]
+    try:
+        from distributed import Client
+        with Client(f"tcp://127.0.0.1:{port}", timeout=60) as probe:
+            probe.wait_for_workers(2, timeout=120)
+        results = tmp_path / "r"
+        p = plan("figure2", "smoke", "0", "Pendulum-v1", "sac", sets, results)
+        folder = p.jobs[0].folder(results)
+        killed = []
+
+        def kill_after_the_first_checkpoint():
+            deadline = time.time() + 120
+            while time.time() < deadline and not (folder / "checkpoint" / "state.pt").exists():
+                time.sleep(0.05)
+            killed.append(int((folder / "run.log").read_text().split("pid ")[1].split()[0]))
+            os.kill(killed[0], signal.SIGKILL)
+
+        killer = threading.Thread(target=kill_after_the_first_checkpoint)
+        killer.start()
+        outcomes = run_sweep(p, results, sets, backend="dask", scheduler=f"tcp://127.0.0.1:{port}")
+        killer.join()
+        first = killed[0]
+        assert [o["status"] for o in outcomes] == ["done"], outcomes
+        pids = [int(x.split()[0]) for x in (folder / "run.log").read_text().split("pid ")[1:]]
+        assert len(pids) == 2 and pids[0] == first != pids[1]  # started twice, on two processes
+        resumes = json.loads((folder / "config.json").read_text())["resumes"]
+        assert len(resumes) == 1 and resumes[0]["step"] >= 200  # from the checkpoint, not from step 0
+        assert [int(r["step"]) for r in rows(folder)] == list(range(100, 601, 100))
+    finally:
+        for proc in reversed(procs):
             proc.terminate()
             proc.wait(timeout=30)
 

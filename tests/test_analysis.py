@@ -301,6 +301,27 @@ def test_notebook_runs(tmp_path, monkeypatch):
     assert (tmp_path / "figs" / "figure2.png").exists()
 
 
+def test_notebook_opens_on_the_committed_record_with_no_setting(tmp_path, monkeypatch):
+    """A fresh clone has no results/: the notebook reads docs/evidence, picks its profile, and
+    draws into a temporary folder, never over paper_figures/."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    for name in ("MAVE_RESULTS", "MAVE_PROFILE", "MAVE_FIGURES"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv("TMPDIR", str(tmp_path))  # where the kernel's temporary folder goes
+    committed = {p: p.read_bytes() for p in (ROOT / "paper_figures").rglob("*") if p.is_file()}
+    nb = nbformat.read(ROOT / "analysis" / "explore.ipynb", as_version=4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+                                resources={"metadata": {"path": str(ROOT / "analysis")}}).execute()
+    said = "".join(o.get("text", "") for o in nb.cells[1].outputs)
+    assert "showing evidence;" in said
+    drawn = list(tmp_path.glob("mave-explore-*/figure2.png"))
+    assert len(drawn) == 1
+    assert {p: p.read_bytes() for p in (ROOT / "paper_figures").rglob("*") if p.is_file()} == committed
+
+
 def validation_runs(results, pair, finals_ours, finals_ref, env="Hopper-v5", done=True):
     steps = [10000, 20000, 30000]
     for arm, finals in zip(pair, (finals_ours, finals_ref)):

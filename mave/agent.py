@@ -14,6 +14,7 @@ import torch
 from torch.func import functional_call, grad_and_value
 
 from . import losses
+from .ablations import ABLATIONS
 from .buffer import Batch, ReplayBuffer
 from .config import Config, target_entropy
 from .nets import GaussianPolicy, RewardModel, Temperature, TransitionModel, TwinCritic
@@ -48,6 +49,7 @@ class ActorCritic:
     soft = True  # the critic includes the entropy bonus (for q_bias's Monte-Carlo return)
 
     def __init__(self, cfg: Config, obs_dim: int, act_dim: int):
+        """Lines 1-3: the actor, the twin critics and their targets, and the optimizers at Table 1's rates."""
         self.cfg = cfg
         self.device = torch.device(cfg.device)
         self.obs_dim, self.act_dim = obs_dim, act_dim
@@ -289,6 +291,7 @@ class MAVE(ActorCritic):
     has_k = True
 
     def __init__(self, cfg: Config, obs_dim: int, act_dim: int):
+        """Lines 1-3 with the transition model p_lambda and the reward model r_mu."""
         super().__init__(cfg, obs_dim, act_dim)
         self.transition = TransitionModel(obs_dim, act_dim, cfg.hidden, with_std=cfg.transition_sample,
                                           min_std=cfg.min_std).to(self.device)
@@ -297,6 +300,7 @@ class MAVE(ActorCritic):
                               cfg.lr_dynamics)
         # the task's termination rule for s'_p, or None: the buffer's flag (docs/REPRODUCTION.md 6)
         self.alive = alive_rule(cfg.env) if cfg.model_terminal == "rule" else None
+        self.pieces = ABLATIONS[cfg.ablation]  # s'_p, r_mu and a_bar, or the buffer's in their place
 
     def predict_next_state(self, s: torch.Tensor, a: torch.Tensor) -> torch.Tensor:
         """s'_p = s + p_lambda(s, a): the mean, or a sample when `transition_sample` is on."""
@@ -308,8 +312,8 @@ class MAVE(ActorCritic):
     def critic_parts(self, batch: Batch, k) -> tuple[torch.Tensor, ...]:
         """Q(s, a_bar), Q(s, a), and the model and real targets of Eq. (12)-(14).
 
-        The ablations swap one term each (Appendix I); `next_action_at` and `model_terminal`
-        choose the model half's a' and terminal mask (docs/REPRODUCTION.md 3 and 6).
+        The ablations swap one piece each (Appendix I, mave/ablations.py); `next_action_at` and
+        `model_terminal` choose the model half's a' and terminal mask (docs/REPRODUCTION.md 3 and 6).
         """
         s, a, r, s_next, not_done = batch
         cfg = self.cfg
@@ -319,10 +323,8 @@ class MAVE(ActorCritic):
             if cfg.abar_noise > 0:  # the harness's probe: the critic fitted around the policy's actions
                 a_bar = (a_bar + cfg.abar_noise * torch.randn_like(a_bar)).clamp(-1.0, 1.0)
             a_next, logp_next = self.next_action(s_next)
-            # MAVE-P: the buffer s' stands in for s'_p
-            s_pred = s_next if cfg.ablation == "next_state" else self.predict_next_state(s, a_bar)
-            # MAVE-R: the buffer r stands in for r_mu(s, a_bar, s'_p)
-            r_model = r if cfg.ablation == "reward" else self.reward(s, a_bar, s_pred)
+            s_pred = self.pieces.next_state(self, batch, a_bar)
+            r_model = self.pieces.reward(self, batch, a_bar, s_pred)
             a_next_model = a_next if cfg.next_action_at == "real" else self.next_action(s_pred)[0]
             # both target evaluations in one batched call: rows [:n] at s', rows [n:] at s'_p
             q_next = self.critic_target(torch.cat([s_next, s_pred]), torch.cat([a_next, a_next_model]))
@@ -333,11 +335,11 @@ class MAVE(ActorCritic):
             y_real = losses.soft_td_target(r, min_q[:n], logp_next, not_done, cfg.gamma, alpha)
             y_model = losses.soft_model_based_target(r_model, min_q[n:], logp_next, not_done_model,
                                                      not_done, cfg.gamma, alpha)
-        # MAVE-Q: the buffer a stands in for a_bar in the current Q
-        if cfg.ablation == "action":
+        a_current = self.pieces.current_action(batch, a_bar)
+        if a_current is a:  # one call serves both halves of the prediction
             q_buffer = q_on_policy = self.critic(s, a)
         else:
-            q = self.critic(torch.cat([s, s]), torch.cat([a, a_bar]))
+            q = self.critic(torch.cat([s, s]), torch.cat([a, a_current]))
             q_buffer, q_on_policy = q[:, :n], q[:, n:]
         return q_on_policy, q_buffer, y_model, y_real
 
@@ -370,7 +372,8 @@ class MAVE(ActorCritic):
     @torch.no_grad()
     def model_errors(self, s, a, r, s_next) -> tuple[float, float]:
         """What the target uses, on transitions never trained on: the mean one-step state error of
-        s'_p = s + p_lambda(s, a) per state element, and of r_mu(s, a, s'_p) at that predicted s'_p."""
+        s'_p = s + p_lambda(s, a) per state element, and of r_mu(s, a, s'_p) at that predicted s'_p;
+        squared errors that stand in for Eq. (15)'s delta and xi, which are not computable here."""
         dev = self.device
         s, a, r, s_next = (torch.as_tensor(x, dtype=torch.float32, device=dev) for x in (s, a, r, s_next))
         s_pred = losses.predicted_next_state(s, self.transition(s, a)[0])

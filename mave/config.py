@@ -7,13 +7,14 @@ import shutil
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+from .ablations import ABLATIONS
 from .errors import ConfigError
 
 CHOICES = {
     "k_schedule": ("paper", "linear", "exponential"),
     "policy": ("gaussian", "squashed"),
     "actor_trunk": ("separate", "shared"),
-    "ablation": ("none", "reward", "next_state", "action"),
+    "ablation": ABLATIONS,  # read when a config is checked, so an ablation added at run time counts
     "device": ("cpu", "cuda"),
     "compile": ("off", "default", "reduce-overhead", "max-autotune"),
     "matmul": ("auto", "mkl", "onednn"),

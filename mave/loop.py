@@ -127,6 +127,8 @@ class Trainer:
                 self.loss_counts[name] = self.loss_counts.get(name, 0) + 1
 
     def run(self) -> None:
+        """Algorithm 1's loops (lines 4, 9, 15-18, 20-22): a step, its updates, t + 1, until T;
+        evaluations and checkpoints between steps."""
         cfg = self.cfg
         if not self.prepared:
             self.prepare()

@@ -146,3 +146,76 @@ def test_every_committed_run_keeps_its_files_and_no_checkpoint():
     assert not missing, f"committed runs without their files: {missing[:5]}"
     left = [p for p in (ROOT / "docs").rglob("*") if p.name in ("checkpoint", ".lock", "state.pt")]
     assert not left, f"checkpoints or locks in the record: {left[:5]}"
+
+
+def equation_map() -> list[tuple[str, list[str]]]:
+    """docs/REPRODUCTION.md's equation map: (the paper's cell, the functions named) per row."""
+    text = (ROOT / "docs" / "REPRODUCTION.md").read_text()
+    section = text.split("## The equations and Algorithm 1 in the code", 1)[1].split("\n## ", 1)[0]
+    rows = [line.split("|")[1:-1] for line in section.splitlines() if line.startswith("| ") and "`" in line]
+    return [(cells[0].strip(), re.findall(r"`([\w.]+)`", cells[2])) for cells in rows]
+
+
+def resolve(dotted: str):
+    import importlib
+    parts = dotted.split(".")
+    for cut in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:cut]))
+        except ImportError:
+            continue
+        for name in parts[cut:]:
+            obj = getattr(obj, name)
+        return obj
+    raise ImportError(dotted)
+
+
+def test_the_equation_map_names_live_functions_whose_docstrings_cite_the_same_number():
+    rows = equation_map()
+    equations, lines = set(), set()
+    for paper, names in rows:
+        assert names, paper
+        if paper.startswith("Eq."):
+            cite = paper.removeprefix("Eq. ")  # "(12)" or "(12)-(14)"
+            equations.update(int(n) for n in re.findall(r"\d+", cite))
+        else:
+            cite = paper
+            for a, b in re.findall(r"(\d+)(?:-(\d+))?", paper):
+                lines.update(range(int(a), int(b or a) + 1))
+        for name in names:
+            doc = (resolve(name).__doc__ or "").lower()
+            assert cite.lower() in doc, f"{name}'s docstring does not cite {paper}"
+    assert equations == set(range(8, 17))  # Eq. (8)-(16)
+    assert lines == set(range(1, 23))  # Algorithm 1's 22 lines
+
+
+def test_the_add_a_variant_example_runs_as_written(tmp_path):
+    """docs/USAGE.md "Add a variant", step by step, in a copy of the checkout: its Python block
+    appended to mave/ablations.py, its YAML block to sweeps/algorithms.yaml, its make line run."""
+    import shutil
+    import sys
+
+    usage = (ROOT / "docs" / "USAGE.md").read_text().split("## Add a variant", 1)[1].split("\n## ", 1)[0]
+    python_block = usage.split("```python\n", 1)[1].split("```", 1)[0]
+    yaml_block = usage.split("```yaml\n", 1)[1].split("```", 1)[0]
+    command = next(line for line in usage.splitlines() if line.startswith("make "))
+    copy = tmp_path / "checkout"
+    for package in ("mave", "baselines", "sweeps", "analysis"):
+        shutil.copytree(ROOT / package, copy / package, ignore=shutil.ignore_patterns("__pycache__"))
+    with open(copy / "mave" / "ablations.py", "a") as f:
+        f.write("\n\n" + python_block)
+    with open(copy / "sweeps" / "algorithms.yaml", "a") as f:
+        f.write(yaml_block)
+    words = dict(w.split("=", 1) for w in shlex.split(command)[2:])
+    assert shlex.split(command)[1] == "ablations" and words["SEEDS"] == "0-2"
+    env = {**__import__("os").environ, "PYTHONPATH": str(copy), "OMP_NUM_THREADS": "1"}
+    res = subprocess.run([sys.executable, "-m", "sweeps.cli", "ablations", "--profile", words["PROFILE"],
+                          "--algos", words["ALGOS"], "--tasks", words["TASKS"], "--seeds", words["SEEDS"],
+                          "--jobs", "2", "--results", str(tmp_path / "results")],
+                         cwd=copy, env=env, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    runs = tmp_path / "results" / "smoke" / "mave-lin-rs" / "Hopper-v5"
+    assert sorted(p.name for p in runs.glob("seed_*") if (p / "DONE").exists()) == ["seed_0", "seed_1", "seed_2"]
+    config = __import__("json").loads((runs / "seed_0" / "config.json").read_text())["config"]
+    assert config["ablation"] == "reward_at_real_next_state"
+    assert (tmp_path / "results" / "smoke" / "figures" / "figure4.png").exists()

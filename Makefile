@@ -33,7 +33,7 @@ CLUSTER_MEMORY ?= 64GB
 CLUSTER_WALLTIME ?= 48:00:00
 CLUSTER_QUEUE ?=
 CLUSTER_ACCOUNT ?=
-# which runs of a grid: SEEDS, TASKS and ALGOS narrow it (sweeps, plan, status, evidence)
+# which runs of a grid: SEEDS, TASKS and ALGOS replace its lists (sweeps, plan, status, evidence; docs/USAGE.md)
 SELECT_ARGS = $(if $(SEEDS),--seeds "$(SEEDS)") $(if $(TASKS),--tasks "$(TASKS)") $(if $(ALGOS),--algos "$(ALGOS)")
 SWEEP_ARGS = --profile "$(PROFILE)" $(SELECT_ARGS) --jobs "$(JOBS)" --backend "$(BACKEND)" \
 	$(if $(SCHEDULER),--scheduler "$(SCHEDULER)") $(foreach s,$(SET),--set "$(s)") \
@@ -92,23 +92,17 @@ figure2 ablations figure2-ref: install
 # pairs of implementations at 30k steps, with verdicts (about 2.5 hours on 2 cores, resumable),
 # into docs/VALIDATION.md; the runs' CSVs are copied to docs/validation/ to be committed
 validate: install
-	-@$(VENV)/bin/mave sweep validate --profile validate --jobs "$(JOBS)" --results "$(RESULTS)"
-	@$(PY) -m analysis.validation --results "$(RESULTS)" --out docs/VALIDATION.md \
-		--figures "$(RECORD_FIGURES)/validate" --record docs/validation
+	@$(VENV)/bin/mave validate --jobs "$(JOBS)" --results "$(RESULTS)" --record-figures "$(RECORD_FIGURES)"
 
 # the baselines at 100k steps against SB3 and MBPO's published Hopper curve (sweeps/grids/validate-100k.yaml;
 # make plan GRID=validate-100k PROFILE=validate-100k prices it: mbpo-ref takes about 7 core-hours a run alone, 10 beside another);
-# SEEDS, TASKS and ALGOS narrow it; finished runs are copied to docs/validation/ to be committed
+# SEEDS, TASKS and ALGOS replace its lists; finished runs are copied to docs/validation/ to be committed
 validate-100k: install
-	-@$(VENV)/bin/mave sweep validate-100k --profile validate-100k $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)"
-	@$(PY) -m analysis.validation --profile validate-100k --results "$(RESULTS)" --out docs/VALIDATION.md \
-		--figures "$(RECORD_FIGURES)/validate" --record docs/validation
+	@$(VENV)/bin/mave validate-100k $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)" --record-figures "$(RECORD_FIGURES)"
 
 # docs/REPRODUCTION.md's fidelity measurements (about 3 hours on 2 cores), then their report
 fidelity: install
-	-@$(VENV)/bin/mave readings fidelity --jobs "$(JOBS)" --results "$(RESULTS)"
-	-@$(VENV)/bin/mave terminals $$(ls -d "$(RESULTS)"/fidelity/*/fidelity/mave-lin/*/seed_* 2>/dev/null) >/dev/null
-	@$(PY) -m analysis.fidelity --results "$(RESULTS)/fidelity" --figures "$(RECORD_FIGURES)/fidelity" --biased docs/fidelity-biased
+	@$(VENV)/bin/mave fidelity --jobs "$(JOBS)" --results "$(RESULTS)" --record-figures "$(RECORD_FIGURES)"
 
 # the evidence (sweeps/grids/evidence.yaml; make plan GRID=evidence PROFILE=evidence prices it): train what is missing into
 # RESULTS, copy every finished run into docs/evidence (never a checkpoint), redraw its figures and claims
@@ -116,16 +110,12 @@ fidelity: install
 EVIDENCE ?= docs/evidence
 EVIDENCE_PROFILE = $(if $(filter command line environment,$(origin PROFILE)),$(PROFILE),evidence)
 evidence: install
-	-@$(VENV)/bin/mave sweep evidence --profile "$(EVIDENCE_PROFILE)" $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)"
-	@$(PY) -c "from analysis.load import copy_record; print(copy_record('$(RESULTS)', '$(EVIDENCE)', '$(EVIDENCE_PROFILE)', done_only=True), 'finished runs in $(EVIDENCE)')"
-	@for g in figure2 ablations; do $(VENV)/bin/mave plan --grid $$g --profile "$(EVIDENCE_PROFILE)" --seeds 0 --jobs 1 \
-		--results "$(EVIDENCE)" --costs "$(EVIDENCE)/$(EVIDENCE_PROFILE)/plan_costs.csv" >/dev/null; done
-	@$(PY) -m analysis --results "$(EVIDENCE)" --figures "$(RECORD_FIGURES)/$(EVIDENCE_PROFILE)" --profile "$(EVIDENCE_PROFILE)"
-	@$(PY) -m analysis.claims --results "$(EVIDENCE)" --doc docs/CLAIMS.md --bench docs/BENCHMARKS.json
+	@$(VENV)/bin/mave evidence --profile "$(EVIDENCE_PROFILE)" $(SELECT_ARGS) --jobs "$(JOBS)" --results "$(RESULTS)" \
+		--record "$(EVIDENCE)" --record-figures "$(RECORD_FIGURES)"
 
 # docs/CLAIMS.md's generated table, from the committed evidence record and the bench record; trains nothing
 claims: install
-	@$(PY) -m analysis.claims --results "$(EVIDENCE)" --doc docs/CLAIMS.md --bench docs/BENCHMARKS.json
+	@$(VENV)/bin/mave claims --record "$(EVIDENCE)"
 
 # what a sweep has done (every run folder of PROFILE; GRID=figure2 also counts its missing runs)
 GRID ?=
@@ -137,7 +127,7 @@ plan: install
 	@$(VENV)/bin/mave plan --grid "$(or $(GRID),figure2)" $(SWEEP_ARGS)
 
 figures: install
-	@$(PY) -m analysis --results "$(RESULTS)" $(if $(FIGURES),--figures "$(FIGURES)") $(PROFILE_GIVEN) $(if $(SMOOTH),--smooth "$(SMOOTH)")
+	@$(VENV)/bin/mave figures --results "$(RESULTS)" $(if $(FIGURES),--figures "$(FIGURES)") $(PROFILE_GIVEN) $(if $(SMOOTH),--smooth "$(SMOOTH)")
 
 run: install
 	@$(VENV)/bin/mave run --algo "$(ALGO)" --env "$(ENV)" --seed "$(SEED)" --profile "$(PROFILE)" \
@@ -146,11 +136,10 @@ run: install
 # steps/s against Stable-Baselines3 and the cost of evaluation, into docs/BENCHMARKS.md
 BENCH_TASKS ?= Hopper-v5,Humanoid-v5
 bench: install $(VENV)/.bench-installed $(SBX_VENV)/.installed
-	$(PY) -m bench --tasks "$(BENCH_TASKS)" $(if $(BENCH_ALGOS),--algos "$(BENCH_ALGOS)")
+	$(VENV)/bin/mave bench --tasks "$(BENCH_TASKS)" $(if $(BENCH_ALGOS),--algos "$(BENCH_ALGOS)")
 
 # one shorter measurement per (algorithm, task) of Figures 2 and 4 that the pairs leave out, so make
 # plan covers the paper grid, and one mbpo model-fit update per task, which make plan adds at the fits'
 # cap (about 35 minutes on a quiet machine; never beside a sweep)
 bench-plan: install
-	$(PY) -m bench.plan_rates
-	$(PY) -m bench.model_fit
+	$(VENV)/bin/mave bench-plan

@@ -89,3 +89,4 @@ def test_plan_names_a_bad_slurm_walltime_in_one_line(tmp_path, capsys):
     lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert err.value.code == 2 and len(lines) == 1 and "--cluster-walltime 'two days'" in lines[0], lines
     assert not (tmp_path / "results").exists()
+

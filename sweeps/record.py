@@ -1,0 +1,102 @@
+"""The verbs that train into the committed record and regenerate its pages: `mave evidence`,
+`claims`, `validate`, `validate-100k`, `fidelity`, and the benchmarks, `bench` and `bench-plan`.
+
+Each does what its make target does (the Makefile calls these); a verb's training part keeps
+going past a failed run, as make's `-` does, and its exit status says whether one failed.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from .verbs import train, train_readings
+
+
+def figures(args) -> None:
+    """`mave figures`: every figure and table from the CSVs there are; trains nothing."""
+    from analysis.report import main as render
+    render(["--results", args.results] + (["--figures", args.figures] if args.figures else [])
+           + (["--profile", args.profile] if args.profile else []) + (["--smooth", args.smooth] if args.smooth else []))
+
+
+def claims_page(record: str) -> None:
+    from analysis.claims import main as claims
+    claims(["--results", record, "--doc", "docs/CLAIMS.md", "--bench", "docs/BENCHMARKS.json"])
+
+
+def claims(args) -> None:
+    """`mave claims`: docs/CLAIMS.md from the committed evidence record; trains nothing."""
+    claims_page(args.record)
+
+
+def evidence(args) -> None:
+    """`mave evidence`: train the evidence grid's missing runs, copy the finished ones into the
+    record (never a checkpoint), price the runs the figures lack, redraw the figures and CLAIMS.md."""
+    import contextlib
+    import io
+
+    from analysis.load import copy_record
+    from analysis.report import main as render
+
+    from .verbs import plan_cost
+
+    status = train("evidence", args)
+    print(copy_record(args.results, args.record, args.profile, done_only=True), f"finished runs in {args.record}")
+    costs = Path(args.record) / args.profile / "plan_costs.csv"
+    for grid in ("figure2", "ablations"):
+        priced = _args_like(args, grid=grid, seeds="0", tasks=None, algos=None, sets=[], jobs="1",
+                            results=args.record, costs=str(costs), cluster=None)
+        with contextlib.redirect_stdout(io.StringIO()):
+            plan_cost(priced)
+    render(["--results", args.record, "--figures", f"{args.record_figures}/{args.profile}", "--profile", args.profile])
+    claims_page(args.record)
+    sys.exit(status)
+
+
+def validate(args) -> None:
+    """`mave validate` (30k steps) and `mave validate-100k`: train the pairs, then their verdicts
+    into docs/VALIDATION.md; the runs' record files go to docs/validation/."""
+    from analysis.validation import main as report
+
+    status = train(args.verb, args)
+    report(["--profile", args.verb, "--results", args.results, "--out", "docs/VALIDATION.md",
+            "--figures", f"{args.record_figures}/validate", "--record", "docs/validation"])
+    sys.exit(status)
+
+
+def fidelity(args) -> None:
+    """`mave fidelity`: docs/REPRODUCTION.md's fidelity measurements, then their report."""
+    import contextlib
+    import io
+
+    from analysis.fidelity import main as report
+
+    from .verbs import terminals
+
+    status = train_readings("fidelity", args)
+    runs = sorted(str(p) for p in Path(args.results).glob("fidelity/*/fidelity/mave-lin/*/seed_*"))
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):
+        terminals(runs)  # writes each run's model_terminals.csv, which the report reads
+    report(["--results", f"{args.results}/fidelity", "--figures", f"{args.record_figures}/fidelity",
+            "--biased", "docs/fidelity-biased"])
+    sys.exit(status)
+
+
+def bench(args) -> None:
+    """`mave bench`: steps/s against SB3 and SBX, into docs/BENCHMARKS.md (`make bench` installs SBX first)."""
+    from bench.__main__ import main as measure
+    measure(["--tasks", args.tasks] + (["--algos", args.algos] if args.algos else []))
+
+
+def bench_plan(args) -> None:
+    """`mave bench-plan`: the rates `mave plan` needs beyond the pairs, and one model fit per task."""
+    from bench.model_fit import main as fits
+    from bench.plan_rates import main as rates
+    rates([])
+    fits([])
+
+
+def _args_like(args, **changes):
+    """A copy of the parsed arguments with `changes`."""
+    import argparse
+    return argparse.Namespace(**{**vars(args), **changes})

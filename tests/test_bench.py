@@ -310,9 +310,9 @@ def test_model_fit_times_one_capped_fit_and_make_plan_adds_the_fits_at_their_cap
     from sweeps import cost
     from sweeps.spec import build_config
 
-    from baselines import mbpo
-    steps, real_step = [], mbpo.step
-    monkeypatch.setattr(mbpo, "step", lambda opt, loss: (steps.append(opt), real_step(opt, loss)))
+    from baselines import mbpo_training
+    steps, real_step = [], mbpo_training.step
+    monkeypatch.setattr(mbpo_training, "step", lambda opt, loss: (steps.append(opt), real_step(opt, loss)))
     fit = model_fit.measure("Hopper-v5", updates=4, rows=1000)
     assert len(steps) == 2 * 4  # the warm fit and the timed one, 4 model updates each
     assert fit["updates"] == 4 and fit["rows"] == 1000 and 0 < fit["update_s"] < 10

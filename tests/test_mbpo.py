@@ -3,7 +3,9 @@ import math
 
 import torch
 
-from baselines.mbpo import GaussianEnsemble, MBPO, input_scale, not_terminated, rollout_length, task_schedule
+from baselines.mbpo import MBPO
+from baselines.mbpo_ensemble import GaussianEnsemble, input_scale
+from baselines.mbpo_model_env import not_terminated, rollout_length, task_schedule
 from mave.buffer import ReplayBuffer
 from mave.config import Config
 
@@ -184,17 +186,18 @@ def test_buffer_shrinks_to_its_newest_transitions():
     assert sorted(buf.s[:, 0].tolist()) == [4.0, 5.0, 6.0]
 
 
-def test_best_snapshot_is_restored():
+def test_best_snapshot_is_restored(monkeypatch):
     """After a fit, each member's holdout error is that of its best epoch (1% rule), not its last."""
+    from baselines import mbpo_training
     agent = make(mbpo_best_snapshot=True, mbpo_patience=3, mbpo_max_updates=3000, lr_dynamics=3e-2)
     buf = filled_buffer()
     seen = []
-    original = agent.holdout_mse
+    original = mbpo_training.holdout_mse
 
-    def recording(x, y):
-        seen.append(original(x, y))
+    def recording(ensemble, x, y):
+        seen.append(original(ensemble, x, y))
         return seen[-1]
-    agent.holdout_mse = recording
+    monkeypatch.setattr(mbpo_training, "holdout_mse", recording)
     agent.train_model(buf, torch.Generator().manual_seed(1))
     *epochs, final = seen
     best = torch.full_like(final, 1e10)

@@ -2,7 +2,7 @@
 import pytest
 import torch
 
-from baselines.mbpo import not_terminated
+from baselines.mbpo_model_env import not_terminated
 from mave.envs import make_env
 from mave.terminals import alive_rule
 

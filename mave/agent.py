@@ -17,7 +17,8 @@ from . import losses
 from .ablations import ABLATIONS
 from .buffer import Batch, ReplayBuffer
 from .config import Config, target_entropy
-from .nets import GaussianPolicy, RewardModel, Temperature, TransitionModel, TwinCritic
+from .nets import RewardModel, Temperature, TransitionModel, TwinCritic
+from .policies import gaussian_policy
 from .optim import adam, adam_step_, init_adam_state, params_of
 from .terminals import alive_rule
 
@@ -76,10 +77,7 @@ class ActorCritic:
         self.compiled_iteration = None
 
     def make_actor(self) -> torch.nn.Module:
-        return GaussianPolicy(self.obs_dim, self.act_dim, self.cfg.hidden,
-                              squashed=self.cfg.policy == "squashed", clip=self.cfg.clip_policy_actions,
-                              std_bound=self.cfg.std_bound, min_std=self.cfg.min_std, max_std=self.cfg.max_std,
-                              softplus_forms=self.cfg.softplus_forms, trunk=self.cfg.actor_trunk)
+        return gaussian_policy(self.obs_dim, self.act_dim, self.cfg.hidden, self.cfg)
 
     # acting -------------------------------------------------------------------------------
     @torch.inference_mode()

@@ -14,6 +14,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from . import products
+from .numpy_policy import numpy_member
 
 
 def batched_affine(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
@@ -66,28 +67,6 @@ class BatchedMLP(nn.Module):
         for layer in self.layers[1:]:
             h = layer(act(h), frozen, member)
         return h
-
-
-def numpy_member(mlp: BatchedMLP, member: int, live: bool = False):
-    """One member of `mlp` as a NumPy function of a (B, in) or (in,) array.
-
-    For acting and evaluation, where the batch is one or a handful of states and torch's per-op
-    overhead would cost more than the arithmetic. The weights are a copy taken now, or, with
-    `live` (CPU only), views of the parameters, which follow every in-place optimiser step.
-    """
-    assert mlp.activation == "relu", "numpy_member computes ReLU nets only"
-
-    def array(t: torch.Tensor) -> np.ndarray:
-        return t.detach().numpy() if live else t.detach().cpu().numpy().copy()
-    layers = [(array(layer.weight[member]), array(layer.bias[member, 0])) for layer in mlp.layers]
-
-    def forward(x: np.ndarray) -> np.ndarray:
-        x = np.asarray(x, dtype=np.float32)
-        for w, b in layers[:-1]:
-            x = np.maximum(x @ w + b, 0.0)
-        w, b = layers[-1]
-        return x @ w + b
-    return forward
 
 
 class FirstLayerAtAction(torch.autograd.Function):
@@ -159,173 +138,6 @@ class TanhModeActor(nn.Module):
             a = mode(s)
             return a, np.zeros(a.shape[:-1], dtype=np.float32)
         return draw
-
-
-LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
-
-
-def clipped_normal_log_prob(u: torch.Tensor, noise: torch.Tensor, mean: torch.Tensor,
-                            std: torch.Tensor) -> torch.Tensor:
-    """log pi(a|s) of Eq. (13) for the action actually taken, a = clip(u, -1, 1),
-    u = mean + std * noise (docs/REPRODUCTION.md 8, `std_bound=clip_logprob`).
-
-    A Normal clipped at the bounds puts the mass of each tail on the bound (clipped-action
-    policy gradients): inside, the Normal's density; at +-1, log P(u >= 1) or log P(u <= -1).
-    Its value is an unbiased sample of E[log pi]; its pathwise gradient is not (the jump between
-    the two branches moves with mean and std), so objectives use `clipped_normal_expected_log_prob`.
-    """
-    inside = -0.5 * noise.pow(2) - std.log() - LOG_SQRT_2PI
-    upper = torch.special.log_ndtr((mean - 1.0) / std)
-    lower = torch.special.log_ndtr((-1.0 - mean) / std)
-    return torch.where(u >= 1.0, upper, torch.where(u <= -1.0, lower, inside)).sum(-1)
-
-
-def clipped_normal_expected_log_prob(mean: torch.Tensor, std: torch.Tensor) -> torch.Tensor:
-    """E[log pi(a|s)] of Eq. (16) for a = clip(u, -1, 1), u ~ N(mean, std^2), in closed form,
-    summed over action dims (docs/REPRODUCTION.md 8): its autograd gradient is the exact gradient.
-
-    With z = (u - mean)/std, lo = (-1 - mean)/std, hi = (1 - mean)/std and Z = Phi(hi) - Phi(lo):
-    the density's part is -(log std + log sqrt(2 pi)) Z - 1/2 [Z - (hi phi(hi) - lo phi(lo))]
-    (from the integral of z^2 phi(z) = Phi(z) - z phi(z)), and each bound's atom adds P log P.
-    """
-    lo, hi = (-1.0 - mean) / std, (1.0 - mean) / std
-    log_p_lo, log_p_hi = torch.special.log_ndtr(lo), torch.special.log_ndtr(-hi)
-    p_lo, p_hi = log_p_lo.exp(), log_p_hi.exp()
-    inside_mass = 1.0 - p_lo - p_hi  # mean lies in (-1, 1), so lo < 0 < hi and this keeps its digits
-    edge = hi * torch.exp(-0.5 * hi.pow(2)) - lo * torch.exp(-0.5 * lo.pow(2))  # sqrt(2 pi) [hi phi(hi) - lo phi(lo)]
-    inside = -(std.log() + LOG_SQRT_2PI) * inside_mass - 0.5 * (inside_mass - edge / math.sqrt(2 * math.pi))
-    return (inside + p_lo * log_p_lo + p_hi * log_p_hi).sum(-1)
-
-
-class GaussianPolicy(TanhModeActor):
-    """Appendix F policy: separate mean (tanh) and std (softplus) nets, an unsquashed Normal.
-
-    With `clip=True` a sample is clipped to the action bounds [-1, 1] before it is used (as the
-    environment clips it); without, a critic is queried far outside the actions it was trained
-    on (docs/REPRODUCTION.md 8). Once samples are clipped, the Normal's own entropy
-    grows without bound, so `std_bound` says how the std stays finite and trainable:
-    - `clip_logprob`: the log-prob is that of the clipped action (`clipped_normal_log_prob`),
-      whose entropy is bounded; the std net is Appendix F's softplus, with no cap; the actor's
-      objectives take its expectation in closed form (`objective_sample`);
-    - `sigmoid`: std = min_std + (max_std - min_std) sigmoid(x), the Normal's log-prob;
-    - `clamp`: softplus clamped at max_std, the Normal's log-prob; no gradient above the cap.
-    With `clip=False` the log-prob is the Normal's whatever `std_bound` says.
-    `softplus_forms="variance"` reads Appendix F's softplus as the variance (std = its square
-    root); the default reads it as the std (docs/REPRODUCTION.md 8).
-    With `squashed=True` it is standard SAC's policy instead: the second net gives log-std
-    (clamped to [-20, 2]), samples pass through tanh and the log-prob takes the tanh correction.
-    `trunk="shared"` builds the actor as SB3, SBX and softlearning do: one MLP trunk whose last
-    layer holds the mean head (its first |A| columns) and the log-std or std head (the rest),
-    where Appendix F's `separate` builds two whole nets.
-    """
-
-    def __init__(self, obs_dim: int, act_dim: int, hidden: int, squashed: bool = False,
-                 clip: bool = True, std_bound: str = "clip_logprob", min_std: float = 1e-4,
-                 max_std: float = 1.0, softplus_forms: str = "std", trunk: str = "separate"):
-        super().__init__()
-        self.shared = trunk == "shared"
-        self.net = BatchedMLP(1, obs_dim, 2 * act_dim, hidden) if self.shared else BatchedMLP(2, obs_dim, act_dim, hidden)
-        self.mean_width = act_dim if self.shared else None
-        self.squashed = squashed
-        self.clip = clip
-        self.std_bound = std_bound
-        self.min_std, self.max_std = min_std, max_std
-        self.softplus_variance = softplus_forms == "variance"
-        self.clipped_log_prob = clip and std_bound == "clip_logprob" and not squashed
-
-    def std_of(self, out_std: torch.Tensor) -> torch.Tensor:
-        """The std from the std net's output; the floor keeps log-prob finite when softplus underflows."""
-        if self.std_bound == "sigmoid":
-            return self.min_std + (self.max_std - self.min_std) * torch.sigmoid(out_std)
-        std = (F.softplus(out_std) + self.min_std ** 2).sqrt() if self.softplus_variance \
-            else F.softplus(out_std) + self.min_std
-        return std.clamp(max=self.max_std) if self.std_bound == "clamp" else std
-
-    def numpy_std_of(self, out_std: np.ndarray) -> np.ndarray:
-        """`std_of` in NumPy."""
-        if self.std_bound == "sigmoid":
-            return self.min_std + (self.max_std - self.min_std) / (1.0 + np.exp(-out_std))
-        std = np.sqrt(np.logaddexp(0.0, out_std) + self.min_std ** 2) if self.softplus_variance \
-            else np.logaddexp(0.0, out_std) + self.min_std
-        return np.minimum(std, self.max_std) if self.std_bound == "clamp" else std
-
-    def heads(self, out):
-        """The mean head's and the std head's outputs from the members' outputs: the net's (E, B, out)
-        tensor, or a list of one NumPy array a member."""
-        if self.shared:
-            return out[0][..., :self.mean_width], out[0][..., self.mean_width:]
-        return out[0], out[1]
-
-    def distribution(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Mean and std of the Normal (before clipping, or before tanh when squashed)."""
-        out_mean, out_std = self.heads(self.net(s))
-        if self.squashed:
-            return out_mean, out_std.clamp(-20.0, 2.0).exp()
-        return torch.tanh(out_mean), self.std_of(out_std)
-
-    def numpy_sampler(self, rng: np.random.Generator, live: bool = False, log_prob: bool = True):
-        """`sample` as a NumPy function of a (B, obs) or (obs,) array, the noise drawn from rng.
-
-        Without `log_prob` (acting) the log-prob is not computed and comes back as None.
-        """
-        members = [numpy_member(self.net, m, live) for m in range(self.net.members)]
-
-        @np.errstate(invalid="ignore", over="ignore")  # a diverged actor: the loop's check stops it
-        def draw(s: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-            out_mean, out_std = self.heads([net(s) for net in members])
-            noise = rng.standard_normal(out_mean.shape, dtype=np.float32)
-            if self.squashed:
-                mean, std = out_mean, np.exp(np.clip(out_std, -20.0, 2.0))
-            else:
-                mean = np.tanh(out_mean)
-                std = self.numpy_std_of(out_std)
-            u = mean + std * noise
-            a = np.tanh(u) if self.squashed else (np.clip(u, -1.0, 1.0) if self.clip else u)
-            if not log_prob:
-                return a, None
-            if self.clipped_log_prob:
-                t = (torch.from_numpy(np.asarray(x, dtype=np.float32)) for x in (u, noise, mean, std))
-                return a, clipped_normal_log_prob(*t).numpy()
-            logp = (-0.5 * noise ** 2 - np.log(std) - LOG_SQRT_2PI).sum(-1)
-            if self.squashed:
-                logp = logp - (2.0 * (math.log(2.0) - u - np.logaddexp(0.0, -2.0 * u))).sum(-1)
-            return a, logp
-        return draw
-
-    def sample(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Reparameterised a ~ pi(.|s) and log pi(a|s) of that action, summed over action dims
-        (the critic target's entropy term, which carries no gradient)."""
-        mean, std = self.distribution(s)
-        noise = torch.randn_like(mean)
-        return self.action_and_log_prob(mean, std, noise)
-
-    def objective_sample(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Reparameterised a ~ pi(.|s) and the log-prob term that Eq. (16) and J(alpha) differentiate:
-        for the clipped Normal an expectation, E[log pi(.|s)], not the sampled action's log-prob.
-
-        For the clipped Normal that term is E[log pi(.|s)] in closed form: the pathwise gradient of
-        the sampled log-prob misses the moving jump at the bounds (docs/REPRODUCTION.md 8). Elsewhere it is the
-        sampled log pi(a|s), a smooth function of the noise, whose pathwise gradient is unbiased.
-        """
-        mean, std = self.distribution(s)
-        noise = torch.randn_like(mean)
-        if self.clipped_log_prob:  # the sampled log-prob is not needed: only its expectation
-            return (mean + std * noise).clamp(-1.0, 1.0), clipped_normal_expected_log_prob(mean, std)
-        return self.action_and_log_prob(mean, std, noise)
-
-    def action_and_log_prob(self, mean: torch.Tensor, std: torch.Tensor,
-                            noise: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """The action for this noise and its log-prob, summed over action dims."""
-        u = mean + std * noise
-        if self.clipped_log_prob:
-            return u.clamp(-1.0, 1.0), clipped_normal_log_prob(u, noise, mean, std)
-        logp = (-0.5 * noise.pow(2) - std.log() - LOG_SQRT_2PI).sum(-1)
-        if not self.squashed:
-            return (u.clamp(-1.0, 1.0) if self.clip else u), logp
-        a = torch.tanh(u)
-        # log(1 - tanh(u)^2) in a numerically stable form
-        logp = logp - (2.0 * (math.log(2.0) - u - F.softplus(-2.0 * u))).sum(-1)
-        return a, logp
 
 
 class TransitionModel(nn.Module):

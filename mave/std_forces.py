@@ -10,7 +10,7 @@ from pathlib import Path
 import torch
 
 from . import runlog
-from .nets import clipped_normal_expected_log_prob
+from .clipped_normal import clipped_normal_expected_log_prob
 
 SATURATED = 0.99  # |mean| past this: 1 - tanh^2 < 0.02
 STATES, SAMPLES = 2000, 64

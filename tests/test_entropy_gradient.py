@@ -9,7 +9,8 @@ import torch
 from baselines.sac import SAC
 from mave.buffer import Batch
 from mave.config import Config
-from mave.nets import GaussianPolicy, clipped_normal_expected_log_prob
+from mave.clipped_normal import clipped_normal_expected_log_prob
+from mave.policies import ClippedNormalPolicy
 
 
 def normal_cdf(x: float) -> float:
@@ -46,7 +47,7 @@ def test_the_actors_entropy_gradient_is_that_of_the_expectation(mean, std):
     of E[log pi] to 1e-3. The pathwise gradient of the sampled clipped log-prob (the old estimator)
     misses the moving jump at the bounds and fails here (e.g. dE/dstd -0.62 against -1.20 at 0, 0.7)."""
     torch.manual_seed(0)
-    pi = GaussianPolicy(1, 1, 4)
+    pi = ClippedNormalPolicy(1, 1, 4)
     m = torch.tensor(mean, dtype=torch.float64, requires_grad=True)
     sd = torch.tensor(std, dtype=torch.float64, requires_grad=True)
     n = 8192
@@ -91,9 +92,9 @@ def test_an_actor_on_a_flat_critic_settles_near_the_entropy_maximum(start_std):
 
 def test_softplus_as_variance_takes_the_square_root():
     """Appendix F's word read literally (softplus_forms=variance): std = sqrt(softplus(x))."""
-    pi = GaussianPolicy(3, 2, 8, softplus_forms="variance")
+    pi = ClippedNormalPolicy(3, 2, 8, softplus_forms="variance")
     x = torch.tensor([-2.0, 0.0, 3.0])
     want = torch.sqrt(torch.nn.functional.softplus(x) + pi.min_std ** 2)
     assert torch.allclose(pi.std_of(x), want)
     np.testing.assert_allclose(pi.numpy_std_of(x.numpy()), want.numpy(), rtol=1e-6)
-    assert not torch.allclose(GaussianPolicy(3, 2, 8).std_of(x), want)
+    assert not torch.allclose(ClippedNormalPolicy(3, 2, 8).std_of(x), want)

@@ -2,7 +2,9 @@ import numpy as np
 import pytest
 import torch
 
-from mave.nets import BatchedLinear, BatchedMLP, GaussianPolicy, TwinCritic, clipped_normal_log_prob
+from mave.clipped_normal import clipped_normal_log_prob
+from mave.nets import BatchedLinear, BatchedMLP, TwinCritic
+from mave.policies import ClippedNormalPolicy, SquashedGaussianPolicy
 
 
 def test_batched_linear_matches_independent_layers():
@@ -57,7 +59,7 @@ def test_policy_logprob_is_its_distributions(squashed):
     """Unclipped Normal: the Normal's log-prob, tanh mean, softplus std; squashed: with the tanh
     correction, actions and mode inside (-1, 1)."""
     torch.manual_seed(0)
-    pi = GaussianPolicy(3, 2, 16, squashed=squashed, clip=False)
+    pi = SquashedGaussianPolicy(3, 2, 16) if squashed else ClippedNormalPolicy(3, 2, 16, clip=False)
     s = torch.randn(6, 3)
     a, logp = pi.sample(s)
     mean, std = pi.distribution(s)
@@ -73,7 +75,7 @@ def test_policy_logprob_is_its_distributions(squashed):
 
 def test_clipped_gaussian_policy_keeps_actions_in_bounds():
     torch.manual_seed(0)
-    pi = GaussianPolicy(3, 2, 16, clip=True)
+    pi = ClippedNormalPolicy(3, 2, 16, clip=True)
     with torch.no_grad():
         pi.net.layers[-1].bias[1].fill_(5.0)  # std ~ 5: most samples fall outside [-1, 1]
     a, logp = pi.sample(torch.randn(100, 3))
@@ -98,7 +100,7 @@ def std_grad_norm(pi):
 @pytest.mark.parametrize("bias", [0.0, 3.0, 8.0])  # std about 0.7, 3 and 8: at, above and far above the old cap
 def test_std_net_gets_a_gradient_at_every_std(bound, bias):
     torch.manual_seed(0)
-    pi = GaussianPolicy(3, 2, 16, std_bound=bound)
+    pi = ClippedNormalPolicy(3, 2, 16, std_bound=bound)
     with torch.no_grad():
         pi.net.layers[-1].bias[1].fill_(bias)
     std_net_grads(pi, torch.randn(64, 3))
@@ -108,7 +110,7 @@ def test_std_net_gets_a_gradient_at_every_std(bound, bias):
 def test_the_old_clamp_freezes_the_std_net_above_its_cap():
     """The defect this reading replaces; kept reachable by key (std_bound=clamp)."""
     torch.manual_seed(0)
-    pi = GaussianPolicy(3, 2, 16, std_bound="clamp", max_std=1.0)
+    pi = ClippedNormalPolicy(3, 2, 16, std_bound="clamp", max_std=1.0)
     with torch.no_grad():
         pi.net.layers[-1].bias[1].fill_(3.0)
     std_net_grads(pi, torch.randn(64, 3))
@@ -127,7 +129,7 @@ def test_clipped_log_prob_is_the_tail_mass_at_the_bounds_and_the_density_inside(
 
 def test_clipped_log_prob_policy_samples_and_numpy_agree():
     torch.manual_seed(0)
-    pi = GaussianPolicy(3, 2, 16)
+    pi = ClippedNormalPolicy(3, 2, 16)
     with torch.no_grad():
         pi.net.layers[-1].bias[1].fill_(1.0)  # std ~ 1.3: many samples land on the bounds
     s = np.random.default_rng(0).standard_normal((200, 3)).astype(np.float32)
@@ -145,7 +147,7 @@ def test_actor_trained_on_a_fixed_batch_moves_its_std(bound):
     """SAC's actor loss against a fixed critic-like objective: the std leaves its start, even when
     it starts above the old cap (where the clamp froze it)."""
     torch.manual_seed(0)
-    pi = GaussianPolicy(3, 2, 32, std_bound=bound)
+    pi = ClippedNormalPolicy(3, 2, 32, std_bound=bound)
     with torch.no_grad():
         pi.net.layers[-1].bias[1].fill_(3.0)
     s = torch.randn(256, 3)

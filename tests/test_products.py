@@ -8,7 +8,8 @@ import torch
 from mave import products
 from mave.config import Config
 from mave.loop import matmul_backend
-from mave.nets import BatchedMLP, GaussianPolicy, TwinCritic
+from mave.nets import BatchedMLP, TwinCritic
+from mave.policies import ClippedNormalPolicy
 
 
 def values_and_grads(name: str, net, inputs: list[torch.Tensor], forward):
@@ -27,7 +28,7 @@ CASES = {
     "critic-humanoid": (lambda: TwinCritic(348, 17, 256), [(256, 348), (256, 17)], lambda n, s, a: n(s, a)),
     "critic-frozen": (lambda: TwinCritic(11, 3, 256), [(256, 11), (256, 3)],
                       lambda n, s, a: n(s.detach(), a, frozen=True)),
-    "policy": (lambda: GaussianPolicy(11, 3, 256), [(256, 11)], lambda n, s: torch.cat(n.distribution(s), -1)),
+    "policy": (lambda: ClippedNormalPolicy(11, 3, 256), [(256, 11)], lambda n, s: torch.cat(n.distribution(s), -1)),
     "ensemble": (lambda: BatchedMLP(7, 14, 22, 200, depth=4), [(7, 256, 14)], lambda n, x: n(x)),
 }
 

@@ -10,7 +10,8 @@ from baselines.registry import AGENTS
 from baselines.td3 import DeterministicPolicy
 from mave.buffer import Batch
 from mave.config import Config
-from mave.nets import BatchedLinear, GaussianPolicy
+from mave.nets import BatchedLinear
+from mave.policies import ClippedNormalPolicy, SquashedGaussianPolicy
 from mave.optim import adam, adam_step_, init_adam_state
 
 OBS, ACT = 5, 2
@@ -89,14 +90,14 @@ def test_first_layer_on_a_shared_input_matches_matmul_broadcast():
 @pytest.mark.parametrize("squashed", [False, True])
 def test_mode_runs_only_the_mean_net_and_matches_the_distribution(squashed, trunk):
     torch.manual_seed(0)
-    pi = GaussianPolicy(OBS, ACT, 16, squashed=squashed, trunk=trunk)
+    pi = SquashedGaussianPolicy(OBS, ACT, 16, trunk) if squashed else ClippedNormalPolicy(OBS, ACT, 16, trunk=trunk)
     s = torch.randn(11, OBS)
     mean, _ = pi.distribution(s)
     assert torch.allclose(pi.mode(s), torch.tanh(mean) if squashed else mean, atol=1e-6)
 
 
-@pytest.mark.parametrize("actor", [GaussianPolicy(OBS, ACT, 32), GaussianPolicy(OBS, ACT, 32, squashed=True),
-                                   GaussianPolicy(OBS, ACT, 32, squashed=True, trunk="shared"),
+@pytest.mark.parametrize("actor", [ClippedNormalPolicy(OBS, ACT, 32), SquashedGaussianPolicy(OBS, ACT, 32),
+                                   SquashedGaussianPolicy(OBS, ACT, 32, trunk="shared"),
                                    DeterministicPolicy(OBS, ACT, 32)])
 def test_numpy_evaluation_policy_matches_torch_mode(actor):
     s = np.random.default_rng(0).normal(size=(10, OBS)).astype(np.float32)
@@ -115,7 +116,7 @@ def test_numpy_evaluation_policy_matches_torch_mode(actor):
 @pytest.mark.parametrize("squashed", [False, True])
 def test_numpy_sampler_draws_what_torch_sample_draws(squashed, trunk, monkeypatch):
     torch.manual_seed(0)
-    pi = GaussianPolicy(OBS, ACT, 32, squashed=squashed, trunk=trunk)
+    pi = SquashedGaussianPolicy(OBS, ACT, 32, trunk) if squashed else ClippedNormalPolicy(OBS, ACT, 32, trunk=trunk)
     with torch.no_grad():  # a std well inside (min_std, max_std)
         bias = pi.net.layers[-1].bias
         (bias[0, 0, ACT:] if trunk == "shared" else bias[1]).fill_(-0.5)

@@ -8,9 +8,9 @@ def clipped_policy(stds):
 
     import torch
 
-    from mave.nets import GaussianPolicy
+    from mave.policies import ClippedNormalPolicy, SquashedGaussianPolicy
     torch.manual_seed(0)
-    pi = GaussianPolicy(3, 2, 16, clip=True)
+    pi = ClippedNormalPolicy(3, 2, 16, clip=True)
     with torch.no_grad():
         last = pi.net.layers[-1]
         last.weight[1].zero_()
@@ -36,7 +36,7 @@ def test_std_forces_match_finite_differences_of_the_expectations():
     import torch
 
     from mave.std_forces import std_forces
-    from mave.nets import clipped_normal_expected_log_prob
+    from mave.clipped_normal import clipped_normal_expected_log_prob
     s = torch.randn(50, 3)
     bowl = lambda _, a: torch.stack([a.pow(2).sum(-1), a.pow(2).sum(-1) + 1.0])  # noqa: E731
     cap = lambda _, a: -bowl(_, a)  # noqa: E731
@@ -88,9 +88,9 @@ def test_std_forces_refuse_a_squashed_policy():
     import torch
 
     from mave.std_forces import std_forces
-    from mave.nets import GaussianPolicy
+    from mave.policies import ClippedNormalPolicy, SquashedGaussianPolicy
     with pytest.raises(ValueError, match="clipped-Normal"):
-        std_forces(GaussianPolicy(3, 2, 16, squashed=True), None, torch.randn(4, 3), 0.1)
+        std_forces(SquashedGaussianPolicy(3, 2, 16), None, torch.randn(4, 3), 0.1)
 
 
 def test_record_replaces_the_rows_of_a_step_and_keeps_the_rest(tmp_path):

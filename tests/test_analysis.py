@@ -380,7 +380,8 @@ def test_welch_interval_matches_scipys_test_and_covers_the_truth():
     assert lo < 2 < hi and hi - lo < 1.5
     # no spread at all: no interval, so nothing is decided by it
     assert all(np.isnan(stats.welch_ci(np.full(3, 5.0), np.full(3, 2.0))))
-    from analysis.claims import CLAIMS, verdict
+    from analysis.claims_registry import CLAIMS
+    from analysis.claims_rows import verdict
     assert verdict(CLAIMS["1"], 1, *stats.welch_ci(np.full(3, 5.0), np.full(3, 2.0))) == "undecided at this budget"
     assert verdict(CLAIMS["7"], -1, *stats.welch_ci(np.full(3, 1.0), np.full(3, 2.0))) == "not shown"  # an interval across 0 shows nothing either way
     assert all(np.isnan(stats.welch_ci(np.array([1.0]), y))) and all(np.isnan(stats.t_ci(np.array([1.0]))))

@@ -5,8 +5,9 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
-from analysis import claims
+from analysis import claims, claims_registry, claims_runs
 from synthetic import write_run
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -55,7 +56,7 @@ def test_claims_table_verdicts(tmp_path):
     assert find(table, "1.", "mave-lin - sac")["verdict"] == "reproduced at 10k steps (interim: 3 of 10 planned runs an arm)"
     # decided here, at 100k steps; a late-training claim left open would need the paper's budget
     assert find(table, "1.", "mave-lin - sac")["decided by"].startswith("this budget")
-    assert find(table, "2.", "spread mave-lin - sac")["decided by"] == claims.PAPER_BUDGET
+    assert find(table, "2.", "spread mave-lin - sac")["decided by"] == claims_registry.PAPER_BUDGET
     assert find(table, "4.", "td3 - mave-lin")["verdict"] == "contradicted at 10k steps"  # TD3 is the best here
     assert find(table, "1.", "mave-lin - brac")["verdict"].startswith("undecided: too few runs (brac 2")
     assert find(table, "1.", "mave-lin - mbpo")["verdict"].startswith("undecided: too few runs (mbpo 0")
@@ -286,7 +287,7 @@ def test_plateau_is_the_longest_span_without_a_ten_percent_rise():
     run = pd.DataFrame({"step": [1000, 2000, 3000, 4000, 5000, 6000],
                         "return_mean": [100.0, 500.0, 520.0, 540.0, 1000.0, 1010.0]})
     # best 500 at 2k; 520 and 540 rise by less than 100 (10% of 1,000): a plateau of 3k until 5k
-    assert claims.plateau_steps(run) == 3000
+    assert claims_runs.plateau_steps(run) == 3000
 
 
 def generated_and_hand(page: str, markers) -> tuple[str, str]:
@@ -412,8 +413,8 @@ def test_a_resumed_runs_commits_are_all_counted(tmp_path):
     counts the distinct commits of all runs, resumes included."""
     meta = {"git_commit": "a" * 40, "resumes": [{"step": 5000, "git_commit": "a" * 40},
                                                {"step": 9000, "git_commit": "b" * 40}]}
-    assert claims.run_commits(meta) == "aaaaaaa+bbbbbbb"
-    assert claims.run_commits({"git_commit": "c" * 40}) == "ccccccc"
+    assert claims_runs.run_commits(meta) == "aaaaaaa+bbbbbbb"
+    assert claims_runs.run_commits({"git_commit": "c" * 40}) == "ccccccc"
     words = claims.commits_words(["aaaaaaa+bbbbbbb", "ccccccc", ""], root=tmp_path)
     assert words.startswith("3 complete runs trained at 3 commits (1 without one)")
 
@@ -493,3 +494,14 @@ def test_a_primary_row_shows_a_rank_check_beside_welch(tmp_path):
     assert row["verdict"] == "undecided at this budget"
     p = mannwhitneyu(mave, sac, alternative="two-sided").pvalue
     assert row["rank check (sensitivity)"] == f"P(MAVE > SAC) {1 / 7:.2f}, Mann-Whitney p {p:.3g}" and p < 0.05
+
+
+def test_the_tidy_table_is_the_pages_table_from_anywhere(tmp_path, monkeypatch):
+    """claims.tidy(), as a notebook calls it (from another folder, no arguments), gives the rows
+    docs/CLAIMS.md renders from the committed record."""
+    root = Path(__file__).resolve().parents[1]
+    _, page_table = claims.section(root / "docs" / "evidence", root / "docs" / "BENCHMARKS.json", "make claims")
+    monkeypatch.chdir(tmp_path)
+    table = claims.tidy()
+    assert len(table) > 0
+    pd.testing.assert_frame_equal(table, page_table)

@@ -4,7 +4,7 @@ import yaml
 from scipy import optimize, stats as sps
 
 from analysis import stats
-from analysis.claims import GRID
+from analysis.claims_registry import GRID
 
 
 def student_detectable(n: int, alpha: float, power: float = 0.8) -> float:

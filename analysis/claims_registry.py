@@ -1,0 +1,50 @@
+"""The paper's claims as docs/CLAIMS.md tests them: each claim's words, where the paper makes it, and
+whether it is about late training; the arms and levels the rows name."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+
+PROFILE = "evidence"
+GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "evidence.yaml"
+MIN_RUNS_VERDICT = 3  # per arm
+REPS = 20_000
+PAPER_BUDGET = "1M-3M steps, as the paper's curves"
+BASELINES = ["sac", "td3", "brac", "mbpo"]
+OFFLINE_TOLERANCE = 0.1  # "keeps its T1 performance": the off-line change within -10% of the return at T1
+
+
+@dataclass(frozen=True)
+class Claim:
+    number: str
+    text: str
+    where: str
+    late: bool  # about late training: an interval covering 0 is "undecided at this budget"
+    # a question with no direction (what a reading changes): the words for above 0, below 0, neither
+    outcomes: tuple[str, str, str] | None = None
+
+
+CLAIMS = {
+    "1": Claim("1", "MAVE's return is above {b}'s late in training", "Figure 2, Section 6.1", True),
+    "2": Claim("2", "MAVE's seed-to-seed spread is smaller than {b}'s late in training", "Section 6.1", True),
+    "3": Claim("3", "MAVE reaches {n} on {task}", "Figure 2, Section 6.1", True),
+    "4": Claim("4", "TD3 is the worst: below {b}", "Section 6.1", True),
+    "5": Claim("5", "MAVE-P keeps its T1 performance off-line", "Figure 2, Appendix H", True),
+    "5b": Claim("5b", "MAVE-P reaches 3,500 off-line on Hopper", "Appendix H", True),
+    "6": Claim("6", "{b} is below MAVE", "Figure 4, Appendix I", True),
+    "7": Claim("7", "the model-based target avoids overestimation: MAVE's Q overestimates less than SAC's",
+               "abstract, Theorem 2", False),
+    "8": Claim("8", "the learned models are accurate where the target queries them",
+               "Theorem 2 (delta, xi)", False),
+    "9": Claim("9", "the model term costs tiny computation next to MBPO's rollouts", "Section 4.3", False),
+    "H": Claim("H", "MAVE's plateau at k = 1 goes away with {b}", "the harness's own finding", False),
+    "N": Claim("N", "the exploration noise read as a variance (std 0.447) moves {b}", "Section 6, Table 1", False,
+               ("raises it", "lowers it", "not shown to move it")),
+}
+POLICIES = {"sac": "the paper's clipped Normal", "sac-squashed": "the squashed policy"}
+PAPER_NUMBERS = {"Hopper-v5": 3700, "Walker2d-v5": 5000, "Humanoid-v5": 6200}
+PROBES = {"mave-lin-squashed": "the squashed policy", "mave-lin-slow": "a slow k (T1 = T)",
+          "mave-lin-abar-noise": "noise 0.2 on a_bar"}
+
+

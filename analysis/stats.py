@@ -124,25 +124,6 @@ def welch_df_equal_arms(vx: float, vy: float, n: int) -> float:
     return (n - 1) * (vx + vy) ** 2 / (vx**2 + vy**2) if vx + vy > 0 else float(2 * n - 2)
 
 
-def runs_for_half_width(vx: float, vy: float, width: float, level: float, most: int = 1000) -> int | None:
-    """The fewest runs an arm (two arms of n runs with sample variances vx and vy, Welch's df) whose
-    `level` interval of the difference has a half-width under `width`; None beyond `most`."""
-    if width <= 0 or np.isnan(vx + vy):
-        return None
-    for n in range(2, most + 1):
-        if student_t.ppf(0.5 + level / 2, welch_df_equal_arms(vx, vy, n)) * np.sqrt((vx + vy) / n) < width:
-            return n
-    return None
-
-
-def runs_to_detect(x: np.ndarray, y: np.ndarray, alpha: float, most: int = 1000) -> int | None:
-    """Runs an arm at which Welch's (1 - alpha) interval would exclude 0, if the difference and the
-    variances were what x and y measured; None for no difference, or beyond `most`. At that n the
-    test decides about half the time: `runs_for_power` is the count to plan by."""
-    diff = abs(np.mean(x) - np.mean(y))
-    return runs_for_half_width(np.var(x, ddof=1), np.var(y, ddof=1), diff, 1 - alpha, most) if diff else None
-
-
 def welch_power_at(vx: float, vy: float, diff: float, n: int, alpha: float) -> float:
     """The power of Welch's two-sided test at `alpha` with n runs an arm, if the true difference is
     `diff` and the arms' variances are vx and vy: the noncentral t at Welch's df (which is close to

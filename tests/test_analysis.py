@@ -737,18 +737,9 @@ def test_welch_p_and_holm_match_scipy_and_the_step_down_rule():
     assert stats.holm([0.5, 0.001]) == pytest.approx([0.5, 0.002])
 
 
-def test_runs_to_detect_is_the_first_n_whose_interval_excludes_zero():
-    from scipy.stats import t as student_t
-    x, y = np.array([300.0, 500.0, 700.0]), np.array([100.0, 300.0, 200.0])
-    n = stats.runs_to_detect(x, y, 0.0125)
-    vx, vy = x.var(ddof=1), y.var(ddof=1)
-    half = lambda k: student_t.ppf(1 - 0.0125 / 2, stats.welch_df_equal_arms(vx, vy, k)) * np.sqrt((vx + vy) / k)  # noqa: E731
-    assert half(n) < 300 <= half(n - 1)
-    # at the runs' own count Welch's interval at that level agrees: it excludes 0 exactly when n <= 3
-    lo, hi = stats.welch_ci(x, y, 1 - 0.0125)
-    assert (lo > 0) == (n <= len(x))
-    assert stats.welch_df_equal_arms(4.0, 4.0, 3) == pytest.approx(4.0)  # equal variances: 2n - 2
-    assert stats.runs_to_detect(x, x, 0.05) is None
+def test_welch_df_of_equal_arms_is_2n_minus_2_at_equal_variances():
+    assert stats.welch_df_equal_arms(4.0, 4.0, 3) == pytest.approx(4.0)
+    assert stats.welch_df_equal_arms(1.0, 9.0, 5) == pytest.approx(4 * 100 / 82)
 
 
 def test_validation_figure_draws_a_published_curve_beside_a_run_that_is_still_going(tmp_path):

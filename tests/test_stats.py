@@ -41,9 +41,13 @@ def test_runs_for_power_plans_80_percent_where_the_interval_rule_gives_about_hal
     rng = np.random.default_rng(3)
     x, y = rng.normal(600.0, 500.0, 10), rng.normal(400.0, 500.0, 10)
     alpha = 0.05 / 4
-    half, planned = stats.runs_to_detect(x, y, alpha), stats.runs_for_power(x, y, alpha)
-    assert planned > half
     vx, vy, diff = x.var(ddof=1), y.var(ddof=1), x.mean() - y.mean()
+
+    def half_width(n):  # the expected Welch interval's half-width at n runs an arm
+        return sps.t.ppf(1 - alpha / 2, stats.welch_df_equal_arms(vx, vy, n)) * np.sqrt((vx + vy) / n)
+    half = next(n for n in range(2, 1000) if half_width(n) < abs(diff))  # where it just excludes 0
+    planned = stats.runs_for_power(x, y, alpha)
+    assert planned > half
     assert 0.4 < stats.welch_power_at(vx, vy, diff, half, alpha) < 0.6
     sim = np.random.default_rng(4)
     a = sim.normal(0.0, np.sqrt(vx), (20_000, planned))

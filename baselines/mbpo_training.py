@@ -7,7 +7,7 @@ import math
 
 import torch
 
-from mave.agent import step
+from mave.engine import step
 
 from .mbpo_ensemble import input_scale
 

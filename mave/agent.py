@@ -1,9 +1,12 @@
 """The shared actor-critic core and MAVE (Algorithm 1, lines 10-14).
 
-`ActorCritic.update` runs one iteration in the paper's order: critic (line 10), actor (line 11),
-whatever model the algorithm learns (lines 12-13), target critics (line 14). An algorithm
-changes only the pieces it differs in: `critic_terms` (prediction and target of its critic
-loss), `policy_loss`, `update_model`.
+`ActorCritic.iteration` is one iteration in the paper's order: critic (line 10), actor (line 11),
+whatever model the algorithm learns (lines 12-13), target critics (line 14); mave/engine.py runs
+it, eager or compiled. An algorithm changes only the pieces it differs in: `critic_terms`
+(prediction and target of its critic loss), `policy_loss`, `update_model`. The critic's loss is
+one job in stages: MAVE's `critic_parts` computes the inputs of Eq. (12)-(14) (the ablations
+swap one each, mave/ablations.py), `critic_terms` combines them into Eq. (12)'s prediction and
+target, and `critic_update_loss` is the loss of those (or the `blend` reading's, from the parts).
 """
 from __future__ import annotations
 
@@ -11,7 +14,6 @@ import copy
 
 import numpy as np
 import torch
-from torch.func import functional_call, grad_and_value
 
 from . import losses
 from .ablations import ABLATIONS
@@ -19,31 +21,12 @@ from .buffer import Batch, ReplayBuffer
 from .config import Config, target_entropy
 from .nets import RewardModel, Temperature, TransitionModel, TwinCritic
 from .policies import gaussian_policy
-from .optim import adam, adam_step_, init_adam_state, params_of
+from .engine import UpdateEngine
+from .optim import adam
 from .terminals import alive_rule
 
 
-def step(optimizer: torch.optim.Optimizer, loss: torch.Tensor) -> None:
-    """One gradient step of `optimizer` on `loss`."""
-    optimizer.zero_grad(set_to_none=True)
-    loss.backward()
-    optimizer.step()
-
-
-def loss_of(out):
-    """An objective's loss: its output, or that output's first element."""
-    return out[0] if isinstance(out, tuple) else out
-
-
-class Nets(torch.nn.ModuleDict):
-    """An agent's nets under one root; calling it calls fn(*args), with whatever parameters
-    torch.func.functional_call has swapped in."""
-
-    def forward(self, fn, *args):
-        return fn(*args)
-
-
-class ActorCritic:
+class ActorCritic(UpdateEngine):
     """A soft actor-critic with fixed alpha; subclasses define the critic's target."""
 
     has_k = False  # only MAVE's target has the weight k of Eq. (12)
@@ -68,13 +51,7 @@ class ActorCritic:
             self.temperature = Temperature(cfg.alpha_init).to(self.device)
             self.temperature_opt = adam(self.temperature.parameters(), cfg.lr_actor)
             self.target_entropy = target_entropy(cfg, act_dim)
-        self.updates = 0
-        # compile: the whole iteration as one torch.compile'd function (`update`)
-        self.compiled = cfg.compile != "off"
-        self.cudagraphs = (self.compiled and self.device.type == "cuda"
-                           and torch._inductor.list_mode_options(cfg.compile).get("triton.cudagraphs", False))
-        self.k_input = torch.zeros((), device=self.device)
-        self.compiled_iteration = None
+        self.init_engine(cfg)
 
     def make_actor(self) -> torch.nn.Module:
         return gaussian_policy(self.obs_dim, self.act_dim, self.cfg.hidden, self.cfg)
@@ -136,21 +113,6 @@ class ActorCritic:
         return buffer.sample(batch_size, generator)
 
     # one iteration --------------------------------------------------------------------------
-    def update(self, batch: Batch, k: float) -> dict[str, torch.Tensor]:
-        """Algorithm 1 lines 10-14; returns detached losses (no host sync)."""
-        actor_due, targets_due = self.actor_due(), self.targets_due()
-        if self.compiled:
-            iteration = self.compiled_iteration or self.compile_iteration()
-            k = self.k_input.fill_(k)  # a device scalar: a float argument would recompile each step
-            torch.compiler.cudagraph_mark_step_begin()  # one iteration: CUDA graphs may reuse memory
-            with torch.no_grad():  # torch.func takes the gradients inside; nothing outside needs them
-                out = iteration(batch, k, actor_due, targets_due)
-        else:
-            out = self.iteration(batch, k, actor_due, targets_due)
-        self.updates += 1
-        # copies under CUDA graphs only: a graph's outputs are overwritten by its next replay
-        return {name: loss.detach().clone() if self.cudagraphs else loss.detach() for name, loss in out.items()}
-
     def iteration(self, batch: Batch, k, actor_due: bool, targets_due: bool) -> dict[str, torch.Tensor]:
         """Critic (line 10), actor (line 11), alpha when learned, model (lines 12-13), targets (line 14)."""
         out = {"critic_loss": self.descend("critic_opt", self.critic_update_loss, batch, k)}
@@ -162,49 +124,6 @@ class ActorCritic:
         if targets_due:
             self.update_targets()
         return out
-
-    def descend(self, opt_name: str, objective, *args):
-        """One Adam step of optimizer `opt_name` on objective(*args), whose loss is its output or
-        that output's first element; returns the output.
-
-        Eager: backward and the fused kernel. Compiled: torch.func's gradient of the same objective
-        and Adam written out (`adam_step_`), so torch.compile sees the step whole.
-        """
-        optimizer = getattr(self, opt_name)
-        if not self.compiled:
-            out = objective(*args)
-            step(optimizer, loss_of(out))
-            return out
-        names = self.param_names[opt_name]
-
-        def loss_and_output(params):
-            out = functional_call(self.nets, params, (objective, *args))
-            return loss_of(out), out
-        grads, (_, out) = grad_and_value(loss_and_output, has_aux=True)(dict(zip(names, params_of(optimizer))))
-        adam_step_(optimizer, [grads[name] for name in names], self.adam_scratch[opt_name])
-        return out
-
-    def compile_iteration(self):
-        """`iteration` compiled whole, after giving every optimiser its state and every parameter a
-        name under one root module (what torch.func.functional_call swaps)."""
-        mods = self.modules()
-        self.nets = Nets({n: m for n, m in mods.items() if isinstance(m, torch.nn.Module)})
-        name_of = {p: n for n, p in self.nets.named_parameters()}
-        self.param_names, self.adam_scratch = {}, {}
-        for n, opt in mods.items():
-            if isinstance(opt, torch.optim.Optimizer):
-                init_adam_state(opt)
-                self.param_names[n] = [name_of[p] for p in params_of(opt)]
-                self.adam_scratch[n] = torch.zeros(2, device=self.device)
-        # fallback_random: the compiled update draws eager's random numbers, so it computes what eager
-        # computes (tests/test_speed.py); cpp_wrapper: the kernels are called from C++, not Python
-        options = {**torch._inductor.list_mode_options(self.cfg.compile), "fallback_random": True,
-                   "cpp_wrapper": self.device.type == "cpu"}
-        # dynamo keeps one cache per function, shared by every agent of the process, and falls back to
-        # eager past 8 entries; an agent is one run, so a new one starts the cache afresh
-        torch.compiler.reset()
-        self.compiled_iteration = torch.compile(self.iteration, fullgraph=True, dynamic=False, options=options)
-        return self.compiled_iteration
 
     def critic_update_loss(self, batch: Batch, k) -> torch.Tensor:
         """Eq. (12)'s loss from the algorithm's critic terms."""

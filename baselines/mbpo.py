@@ -51,9 +51,9 @@ class MBPO(SAC):
     def model_buffer_capacity(self, t: int) -> int:
         """Rollouts per epoch times the rollout length times retained epochs: at the current length
         (MBPO's _reallocate_model_pool) or at the schedule's longest; capped by mbpo_max_model_buffer."""
-        length = (rollout_length(self.epoch(t), self.schedule) if self.cfg.mbpo_model_buffer == "current"
-                  else max(self.schedule[2], self.schedule[3]))
-        return self.model_buffer_rows(self.cfg, length)
+        if self.cfg.mbpo_model_buffer != "current":
+            return self.extra_buffer_rows(self.cfg)
+        return self.model_buffer_rows(self.cfg, rollout_length(self.epoch(t), self.schedule))
 
     @staticmethod
     def model_buffer_rows(cfg, length: int) -> int:

@@ -81,9 +81,6 @@ class ClippedNormalPolicy(GaussianActor):
             else F.softplus(out_std) + self.min_std
         return std.clamp(max=self.max_std) if self.std_bound == "clamp" else std
 
-    def numpy_std_of(self, out_std: np.ndarray) -> np.ndarray:
-        return numpy_policy.numpy_std_of(self, out_std)
-
     def distribution(self, s: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Mean and std of the Normal, before clipping."""
         out_mean, out_std = self.heads(self.net(s))

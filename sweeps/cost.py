@@ -153,9 +153,8 @@ def run_hours(configs: list[Config], rates: dict) -> list[tuple[float, Config]]:
     return [(core_seconds(c, sps) / 3600, c) for c in configs for sps in [rate_for(c, rates)[0]] if sps]
 
 
-def longest_run(configs: list[Config], rates: dict) -> tuple[float, Config] | None:
-    """The core-hours of the longest run that has a rate, and its config: no sweep ends before it."""
-    priced = run_hours(configs, rates)
+def longest_run(priced: list[tuple[float, Config]]) -> tuple[float, Config] | None:
+    """The longest of `run_hours`' runs: no sweep ends before it."""
     return max(priced, key=lambda x: x[0]) if priced else None
 
 
@@ -183,12 +182,11 @@ def largest_buffer(configs: list[Config]) -> tuple[int, Config] | None:
     return max(sized, key=lambda x: x[0]) if sized else None
 
 
-def walltime_text(configs: list[Config], rates: dict, walltime: str) -> str:
-    """Whether the runs fit one batch job, and what happens to one that does not."""
+def walltime_text(priced: list[tuple[float, Config]], walltime: str) -> str:
+    """Whether `run_hours`' runs fit one batch job, and what happens to one that does not."""
     from .cluster import walltime_hours
 
     limit = walltime_hours(walltime)
-    priced = run_hours(configs, rates)
     over = [c for h, c in priced if h > limit]
     text = (f"on Slurm (--cluster-walltime {walltime}, {limit:g} h): {len(over)} of the {len(priced)} priced runs "
             f"take longer than one job")
@@ -208,7 +206,8 @@ def plan_text(configs: list[Config], jobs: int, rates: dict, walltime: str | Non
         lines.append(f"{r['algo']:<18} {r['runs']:>5} {r['steps']:>13,} {r['core_hours']:>11.1f} "
                      f"{len(r['unknown']):>12}{why}")
     known, missing = totals(rows)
-    longest = longest_run(configs, rates)
+    priced = run_hours(configs, rates)
+    longest = longest_run(priced)
     wall = max(known / jobs, longest[0] if longest else 0.0)
     total = f"total: {known:.1f} core-hours, {wall:.1f} h of wall time on {jobs} cores"
     if missing:
@@ -223,7 +222,7 @@ def plan_text(configs: list[Config], jobs: int, rates: dict, walltime: str | Non
         lines.append(f"memory: a run's transitions take up to {biggest[0] / 1e9:.2f} GB ({biggest[1].algo} on "
                      f"{biggest[1].env}); each of {jobs} parallel runs holds its own")
     if walltime:
-        lines.append(walltime_text(configs, rates, walltime))
+        lines.append(walltime_text(priced, walltime))
     return "\n".join(lines)
 
 

@@ -29,25 +29,26 @@ def claims(args) -> None:
     claims_page(args.record)
 
 
+def price_unrun_curves(record: str, profile: str) -> None:
+    """<record>/<profile>/plan_costs.csv: one run's core-hours per (algorithm, task) of Figures 2
+    and 4, from make bench's record, for the figures' notes on the curves they have no run of."""
+    from . import cost, runner
+
+    rates = cost.recorded_rates()
+    for grid in ("figure2", "ablations"):
+        p = runner.plan(grid, profile, "0", None, None, [], Path(record))
+        cost.write_costs(Path(record) / profile / "plan_costs.csv", cost.run_costs(list(p.configs.values()), rates))
+
+
 def evidence(args) -> None:
     """`mave evidence`: train the evidence grid's missing runs, copy the finished ones into the
     record (never a checkpoint), price the runs the figures lack, redraw the figures and CLAIMS.md."""
-    import contextlib
-    import io
-
     from analysis.load import copy_record
     from analysis.report import main as render
 
-    from .verbs import plan_cost
-
     status = train("evidence", args)
     print(copy_record(args.results, args.record, args.profile, done_only=True), f"finished runs in {args.record}")
-    costs = Path(args.record) / args.profile / "plan_costs.csv"
-    for grid in ("figure2", "ablations"):
-        priced = _args_like(args, grid=grid, seeds="0", tasks=None, algos=None, sets=[], jobs="1",
-                            results=args.record, costs=str(costs), cluster=None)
-        with contextlib.redirect_stdout(io.StringIO()):
-            plan_cost(priced)
+    price_unrun_curves(args.record, args.profile)
     render(["--results", args.record, "--figures", f"{args.record_figures}/{args.profile}", "--profile", args.profile])
     claims_page(args.record)
     sys.exit(status)
@@ -66,17 +67,15 @@ def validate(args) -> None:
 
 def fidelity(args) -> None:
     """`mave fidelity`: docs/REPRODUCTION.md's fidelity measurements, then their report."""
-    import contextlib
-    import io
-
     from analysis.fidelity import main as report
-
-    from .verbs import terminals
+    from mave.diagnostics import measure_run
 
     status = train_readings("fidelity", args)
-    runs = sorted(str(p) for p in Path(args.results).glob("fidelity/*/fidelity/mave-lin/*/seed_*"))
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):
-        terminals(runs)  # writes each run's model_terminals.csv, which the report reads
+    for run in sorted(Path(args.results).glob("fidelity/*/fidelity/mave-lin/*/seed_*")):
+        try:
+            measure_run(run)  # its model_terminals.csv, which the report reads
+        except (ValueError, OSError) as err:  # a run without a checkpoint: the report says it lacks the numbers
+            print(f"warning: {err}", file=sys.stderr)
     report(["--results", f"{args.results}/fidelity", "--figures", f"{args.record_figures}/fidelity",
             "--biased", "docs/fidelity-biased"])
     sys.exit(status)
@@ -94,9 +93,3 @@ def bench_plan(args) -> None:
     from bench.plan_rates import main as rates
     rates([])
     fits([])
-
-
-def _args_like(args, **changes):
-    """A copy of the parsed arguments with `changes`."""
-    import argparse
-    return argparse.Namespace(**{**vars(args), **changes})

@@ -124,7 +124,6 @@ def plan_cost(args) -> None:
     from mave.errors import ConfigError, EnvError
 
     from . import cost, runner
-
     from .cluster import walltime_hours
 
     jobs = parse_jobs(args.jobs)

@@ -10,6 +10,7 @@ from baselines.sac import SAC
 from mave.buffer import Batch
 from mave.config import Config
 from mave.clipped_normal import clipped_normal_expected_log_prob
+from mave.numpy_policy import numpy_std_of
 from mave.policies import ClippedNormalPolicy
 
 
@@ -96,5 +97,5 @@ def test_softplus_as_variance_takes_the_square_root():
     x = torch.tensor([-2.0, 0.0, 3.0])
     want = torch.sqrt(torch.nn.functional.softplus(x) + pi.min_std ** 2)
     assert torch.allclose(pi.std_of(x), want)
-    np.testing.assert_allclose(pi.numpy_std_of(x.numpy()), want.numpy(), rtol=1e-6)
+    np.testing.assert_allclose(numpy_std_of(pi, x.numpy()), want.numpy(), rtol=1e-6)
     assert not torch.allclose(ClippedNormalPolicy(3, 2, 8).std_of(x), want)

@@ -243,9 +243,9 @@ def test_plan_names_the_longest_run_its_memory_and_whether_it_fits_a_slurm_job(t
     hopper = next(c for c in configs if c.env == "Hopper-v5")
     between = int((hopper.total_steps - hopper.warmup_steps) / 50.0 / 3600) + 1  # past Hopper's, short of Humanoid's
     assert between < one
-    slurm = cost.walltime_text(configs, rates, f"{between}:00:00")
+    slurm = cost.walltime_text(cost.run_hours(configs, rates), f"{between}:00:00")
     assert "4 of the 8 priced runs take longer than one job" in slurm and "resumes on another worker" in slurm
-    assert "0 of the 8 priced runs" in cost.walltime_text(configs, rates, f"{int(one) + 1}:00:00")
+    assert "0 of the 8 priced runs" in cost.walltime_text(cost.run_hours(configs, rates), f"{int(one) + 1}:00:00")
 
 
 def test_slurm_workers_retire_before_the_wall_time_and_jobs_are_replaced():

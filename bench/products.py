@@ -3,8 +3,11 @@ kind, into docs/BENCHMARKS.json and the page's products table: the limit a throu
 
 One layer's forward and backward products (forward, grad_x, grad_w) on one thread, at the square
 256 shape and at the twin critics' hidden layer of Table 1 (2 members, batch 256, 256 units). The
-same measurement as a run's `matmul=auto` choice, longer. `make bench` runs it too; on its own it
-needs a quiet core (pause any sweep: its runs resume from their checkpoints).
+same measurement as a run's `matmul=auto` choice, longer. Then the update's own products: every
+product of `sac-ref`'s compiled update (forward and backward, as inductor's post-grad graph holds
+them, with their shapes and strides), timed as one set on each backend, so a reader sees the rate
+the chosen backend gives the whole update against the best one. `make bench` runs it too; on its
+own it needs a quiet core (pause any sweep: its runs resume from their checkpoints).
 """
 from __future__ import annotations
 
@@ -15,6 +18,7 @@ from pathlib import Path
 
 from mave.runlog import atomic_write, cpu_kind, cpu_words
 
+UPDATES = [("sac-ref", "Hopper-v5"), ("sac-ref", "Humanoid-v5")]
 SHAPES = {"256x256 by 256x256": (1, 256, 256, 256), "critic hidden layer: 2 x (256x256 by 256x256)": (2, 256, 256, 256)}
 START, END = "<!-- bench-products:start -->", "<!-- bench-products:end -->"
 ROOT = Path(__file__).resolve().parent.parent
@@ -27,7 +31,61 @@ def measure_products() -> dict:
     torch.set_num_threads(1)
     rates = {name: {b: round(r, 1) for b, r in products.product_rates(*shape, rounds=10, seconds=0.05).items()}
              for name, shape in SHAPES.items()}
-    return {"cpu_kind": cpu_kind(), "cpu": cpu_words(), "date": str(datetime.date.today()), "rates": rates}
+    chosen = products.choose(*SHAPES["critic hidden layer: 2 x (256x256 by 256x256)"][:3])[0]
+    updates = [{"algo": algo, "env": env, "chosen": chosen, **update_rates(update_products(algo, env))}
+               for algo, env in UPDATES]
+    return {"cpu_kind": cpu_kind(), "cpu": cpu_words(), "date": str(datetime.date.today()), "rates": rates,
+            "updates": updates}
+
+
+def update_products(algo: str, env: str) -> list[tuple[str, tuple]]:
+    """The products of `algo`'s compiled update on `env`: the post-grad pass's record of a short run
+    compiled on oneDNN (inductor's caches off, so the pass runs)."""
+    import tempfile
+
+    import torch
+
+    from baselines.registry import make_run
+
+    from .throughput import bench_config
+    with tempfile.TemporaryDirectory(prefix="mave-products-") as tmp, \
+            torch._inductor.config.patch(force_disable_caches=True):
+        trainer = make_run(bench_config(algo, env, 200, 100, {"matmul": "onednn"}), Path(tmp))
+        trainer.run()
+        return trainer.agent.compile_options["post_grad_custom_post_pass"].swapped
+
+
+def update_rates(swapped: list[tuple[str, tuple]], rounds: int = 10) -> dict[str, float]:
+    """GFLOP/s of one update's set of products on each backend: MKL's `bmm`/`baddbmm` and the
+    oneDNN ops the pass puts in their place, on operands of the graph's shapes and strides."""
+    import time
+
+    import torch
+
+    from mave import products
+    gen = torch.Generator().manual_seed(0)
+
+    def operand(shape, stride):  # a stride of 0 (the first layer's expanded input) shares its rows
+        size = 1 + sum((n - 1) * st for n, st in zip(shape, stride))
+        return torch.randn(size, generator=gen).as_strided(shape, stride)
+    calls = [(op, [operand(*o) for o in operands]) for op, operands in swapped]
+    ops = {"mkl": {"bmm": torch.bmm, "baddbmm": torch.baddbmm},
+           "onednn": {"bmm": products.onednn_bmm, "baddbmm": products.onednn_baddbmm}}
+    flops = sum(2 * x.shape[0] * x.shape[1] * x.shape[2] * w.shape[2] for _, (*_, x, w) in calls)
+
+    def timed(name: str) -> float:
+        start = time.perf_counter()
+        for op, args in calls:
+            ops[name][op](*args)
+        return time.perf_counter() - start
+    for name in ops:  # oneDNN builds its kernels at the first call of a shape
+        timed(name)
+    best = {name: min(timed(name) for _ in range(3)) for name in ops}
+    for _ in range(rounds):  # the backends taking turns, so a change in the machine's load falls on both
+        for name in ops:
+            best[name] = min(best[name], timed(name))
+    return {name: round(flops / best[name] / 1e9, 1) for name in ops} | {"products": len(calls),
+                                                                       "mflop": round(flops / 1e6, 1)}
 
 
 def merged(record: dict, found: dict) -> dict:
@@ -47,6 +105,18 @@ def render(measured: list[dict]) -> str:
         for shape, rates in m["rates"].items():
             lines.append(f"| {m['cpu_kind']} | {m['cpu']} | {shape} | "
                          + " | ".join(f"{rates[b]:.0f}" for b in BACKENDS) + f" | {m['date']} |")
+    lines += ["", "Every product of one compiled update (forward and backward, the shapes and strides of "
+              "inductor's post-grad graph), timed as one set on each backend: the rate `matmul=auto`'s "
+              "choice (made on the critic's shape above) gives the whole update, against the best "
+              "backend's on the same set (asked: at least 80%).", "",
+              "| CPU kind | update | products | MFLOP | " + " | ".join(BACKENDS) + " | auto takes | of the best | |",
+              "|---|---|---:|---:|" + "---:|" * len(BACKENDS) + "---|---:|---|"]
+    for m in sorted(measured, key=lambda m: m["cpu_kind"]):
+        for u in m.get("updates", []):
+            share = u[u["chosen"]] / max(u[b] for b in BACKENDS)
+            lines.append(f"| {m['cpu_kind']} | `{u['algo']}` {u['env']} | {u['products']} | {u['mflop']:.0f} | "
+                         + " | ".join(f"{u[b]:.0f}" for b in BACKENDS)
+                         + f" | {u['chosen']} | {share:.0%} | {'met' if share >= 0.8 else '**not met**'} |")
     return "\n".join(lines + ["", END])
 
 

@@ -255,9 +255,6 @@ def check(cfg: Config) -> None:
         raise ConfigError(f"alpha_init must be positive, got {cfg.alpha_init}")
     if cfg.warmup_steps < 0 or cfg.t1 <= 0:
         raise ConfigError("warmup_steps must be >= 0 and t1 > 0")
-    if cfg.matmul == "onednn" and cfg.compile != "off":
-        raise ConfigError("matmul=onednn trains the eager update only: add --set compile=off, or use matmul=auto "
-                          "(torch 2.13's compiled update would drop its gradients, mave/products.py)")
 
 
 def cxx_compiler() -> str | None:

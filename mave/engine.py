@@ -10,6 +10,7 @@ from __future__ import annotations
 import torch
 from torch.func import functional_call, grad_and_value
 
+from . import products
 from .buffer import Batch
 from .optim import adam_step_, init_adam_state, params_of
 
@@ -96,11 +97,13 @@ class UpdateEngine:
                 self.param_names[n] = [name_of[p] for p in params_of(opt)]
                 self.adam_scratch[n] = torch.zeros(2, device=self.device)
         # fallback_random: the compiled update draws eager's random numbers, so it computes what eager
-        # computes (tests/test_speed.py); cpp_wrapper: the kernels are called from C++, not Python
-        options = {**torch._inductor.list_mode_options(self.cfg.compile), "fallback_random": True,
-                   "cpp_wrapper": self.device.type == "cpu"}
+        # computes (tests/test_speed.py); cpp_wrapper: the kernels are called from C++, not Python;
+        # the products' backend: oneDNN's pass where the run chose it (mave/products.py)
+        self.compile_options = {**torch._inductor.list_mode_options(self.cfg.compile), "fallback_random": True,
+                                "cpp_wrapper": self.device.type == "cpu", **products.compile_options()}
         # dynamo keeps one cache per function, shared by every agent of the process, and falls back to
         # eager past 8 entries; an agent is one run, so a new one starts the cache afresh
         torch.compiler.reset()
-        self.compiled_iteration = torch.compile(self.iteration, fullgraph=True, dynamic=False, options=options)
+        self.compiled_iteration = torch.compile(self.iteration, fullgraph=True, dynamic=False,
+                                                options=self.compile_options)
         return self.compiled_iteration

@@ -49,7 +49,7 @@ def matmul_backend(cfg: Config, run_dir: Path, resuming: bool) -> dict:
     """The products' backend of a run (mave/products.py) and why: a resumed run keeps the one it
     started with (config.json's `matmul`; MKL for a run started before there was a choice), so it
     stays a pure function of its start; else the config's `matmul`, or, for `auto`, the faster on
-    the run's own critic shape, timed now, where the update is eager on a CPU (else MKL)."""
+    the run's own critic shape, timed now, on a CPU (a GPU takes torch's own)."""
     if resuming:
         meta = runlog.read_meta(run_dir) or {}
         return {**meta.get("matmul", {"backend": "mkl"}), "chosen_by": "the run's start"}
@@ -57,8 +57,6 @@ def matmul_backend(cfg: Config, run_dir: Path, resuming: bool) -> dict:
         return {"backend": "mkl", "chosen_by": "device (torch's own product on a GPU)"}
     if cfg.matmul != "auto":
         return {"backend": cfg.matmul, "chosen_by": "config key matmul"}
-    if cfg.compile != "off":
-        return {"backend": "mkl", "chosen_by": "the compiled update (oneDNN trains the eager one only, mave/products.py)"}
     name, rates = products.choose(2, cfg.batch_size, cfg.hidden)
     return {"backend": name, "gflops": rates, "chosen_by": f"timing (oneDNN taken at {products.MARGIN}x MKL or more)"}
 

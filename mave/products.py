@@ -7,15 +7,18 @@ lets `choose` time the run's own critic shape with each at the start (tens of mi
 Both are IEEE float32 (oneDNN's default fp32 math mode: no bf16, no tf32 rounding), so they
 differ in the order of their sums alone, in the last digits.
 
-oneDNN's products train the eager update only. The compiled update takes its gradients with
-torch.func.grad, and torch 2.13's torch.compile drops an autograd.Function's own backward under
-torch.func.grad and differentiates its forward's primitives instead (pytorch/pytorch#193279),
-which for oneDNN's linear gives wrong gradients without an error (measured: the first layer's).
-So a compiled run keeps MKL (mave/config.py refuses compile with matmul=onednn), and code that
-torch.compile traces takes MKL's products whatever the process chose.
+The eager update takes oneDNN through an autograd.Function of its own (`OneDNNAffine`). The compiled
+update cannot: it takes its gradients with torch.func.grad, and torch 2.13's torch.compile drops an
+autograd.Function's backward there and differentiates its forward's primitives (pytorch/pytorch#193279;
+a custom op is refused under torch.func.grad outright). So compiled code traces torch's own
+`baddbmm`/`bmm`, AOTAutograd differentiates them with torch's formulas, and only then, in inductor's
+post-grad graph, `OneDNNProducts` puts each product of the forward and the backward on oneDNN (the
+custom ops `mave::onednn_bmm`, `mave::onednn_baddbmm`): the gradients are torch's by construction,
+and the products run at oneDNN's rate. `compile_options` gives the compile that pass when the run
+chose oneDNN.
 
 The backend is one setting of the process, as torch's thread count is: a run sets it before it
-builds its nets (`use`).
+builds its nets and compiles its update (`use`).
 """
 from __future__ import annotations
 
@@ -24,6 +27,7 @@ import functools
 import time
 
 import torch
+from torch._inductor.custom_graph_pass import CustomGraphPass, get_hash_for_files
 
 BACKENDS = ("mkl", "onednn")
 _backend = "mkl"  # the products' backend before any run chose one: what every run used before there was a choice
@@ -57,12 +61,75 @@ def _linear(x: torch.Tensor, weight_t: torch.Tensor, bias: torch.Tensor | None) 
     return torch.ops.mkldnn._linear_pointwise(x, weight_t, bias, "none", [], "")
 
 
-def _members_bmm(x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
-    return torch.stack([_linear(x[e].contiguous(), w[e].t(), None) for e in range(w.shape[0])])
+def _members(x: torch.Tensor, w: torch.Tensor, b: torch.Tensor | None, view_ok: bool = False) -> torch.Tensor:
+    """(b +) x @ w for E members by oneDNN: x (E, B, in), w (E, in, out), b (E, 1, out) or None.
+    `view_ok`: one member's product is returned as oneDNN's own view of its output, not copied
+    (autograd forbids that in an autograd.Function's output that a ReLU then changes in place)."""
+    bias = [None if b is None else b[e, 0] for e in range(w.shape[0])]
+    if view_ok and w.shape[0] == 1:  # the actor's nets: a 3-D input gives (1, B, out), no stack
+        return _linear(x.contiguous(), w[0].t(), bias[0])
+    return torch.stack([_linear(x[e].contiguous(), w[e].t(), bias[e]) for e in range(w.shape[0])])
 
 
-def _members_baddbmm(b: torch.Tensor, x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
-    return torch.stack([_linear(x[e].contiguous(), w[e].t(), b[e, 0]) for e in range(w.shape[0])])
+# the compiled update's products, opaque to inductor (it calls them as it calls MKL's); no autograd:
+# they enter the graph after AOTAutograd has differentiated it
+@torch.library.custom_op("mave::onednn_bmm", mutates_args=())
+def onednn_bmm(x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
+    return _members(x, w, None, view_ok=True)
+
+
+@torch.library.custom_op("mave::onednn_baddbmm", mutates_args=())
+def onednn_baddbmm(b: torch.Tensor, x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
+    return _members(x, w, b, view_ok=True)
+
+
+@onednn_bmm.register_fake
+def _(x, w):
+    return x.new_empty(x.shape[0], x.shape[1], w.shape[2])
+
+
+@onednn_baddbmm.register_fake
+def _(b, x, w):
+    return x.new_empty(x.shape[0], x.shape[1], w.shape[2])
+
+
+class OneDNNProducts(CustomGraphPass):
+    """Inductor's post-grad pass: every float32 CPU `bmm`, and every `baddbmm` whose bias is one row
+    a member with beta = alpha = 1 (what `baddbmm` below traces), becomes its oneDNN op. `swapped`
+    keeps each one's operand (shape, stride) pairs, for `bench.products` to time the update's own set."""
+
+    def __init__(self):
+        super().__init__()
+        self.swapped: list[tuple[str, tuple]] = []
+
+    def __call__(self, graph: torch.fx.Graph) -> None:
+        aten = torch.ops.aten
+        swap = {aten.bmm.default: torch.ops.mave.onednn_bmm.default,
+                aten.baddbmm.default: torch.ops.mave.onednn_baddbmm.default}
+        for node in list(graph.nodes):
+            if node.op != "call_function" or node.target not in swap or node.kwargs:
+                continue
+            values = [a.meta.get("val") for a in node.args]
+            if not all(isinstance(v, torch.Tensor) and v.dtype == torch.float32 and v.device.type == "cpu"
+                       for v in values):
+                continue
+            if node.target is aten.baddbmm.default and values[0].shape[1] != 1:
+                continue
+            with graph.inserting_before(node):
+                new = graph.call_function(swap[node.target], tuple(node.args))
+            new.meta = dict(node.meta)
+            self.swapped.append((node.target.__name__.split(".")[0], tuple((tuple(v.shape), v.stride()) for v in values)))
+            node.replace_all_uses_with(new)
+            graph.erase_node(node)
+
+    def uuid(self):
+        """Inductor's cache key for the pass: this file's text."""
+        return get_hash_for_files((__file__,))
+
+
+def compile_options() -> dict:
+    """Inductor options for an update compiled under the chosen backend: oneDNN's pass, or none."""
+    return {"post_grad_custom_post_pass": OneDNNProducts()} if _backend == "onednn" else {}
 
 
 class OneDNNAffine(torch.autograd.Function):
@@ -70,7 +137,7 @@ class OneDNNAffine(torch.autograd.Function):
 
     @staticmethod
     def forward(b, x, w):
-        return _members_baddbmm(b, x, w)
+        return _members(x, w, b)
 
     @staticmethod
     def setup_context(ctx, inputs, output):
@@ -83,13 +150,14 @@ class OneDNNAffine(torch.autograd.Function):
         needs the inputs alone, so the ReLU after a layer may work in place."""
         x, w = ctx.saved_tensors
         grad_b = grad.sum(1, keepdim=True)
-        grad_x = _members_bmm(grad, w.transpose(1, 2))
-        grad_w = _members_bmm(x.transpose(1, 2), grad)
+        grad_x = _members(grad, w.transpose(1, 2), None)
+        grad_w = _members(x.transpose(1, 2), grad, None)
         return grad_b, grad_x, grad_w
 
 
 def _onednn_now() -> bool:
-    """oneDNN where it was chosen, never in code torch.compile traces (its gradients would be wrong there)."""
+    """oneDNN's autograd.Function where it was chosen, but never in code torch.compile traces: there its
+    backward would be dropped; the compiled update gets oneDNN from `OneDNNProducts` instead."""
     return _backend == "onednn" and not torch.compiler.is_compiling()
 
 
@@ -100,7 +168,7 @@ def baddbmm(b: torch.Tensor, x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
 
 def bmm(x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
     """x @ w for E members on the chosen backend, outside autograd (inside a backward of our own)."""
-    return _members_bmm(x, w) if _onednn_now() else torch.bmm(x, w)
+    return _members(x, w, None) if _onednn_now() else torch.bmm(x, w)
 
 
 def product_rates(members: int, batch: int, fan_in: int, fan_out: int, names=BACKENDS,

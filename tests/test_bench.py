@@ -346,6 +346,28 @@ def test_product_rates_are_kept_per_cpu_kind_and_rendered():
     assert "| AuthenticAMD-26-AVX512 | EPYC | s | 80 | 160 | d2 |" in text and "| 150 | 152 |" in text
 
 
+def test_the_updates_product_rate_is_rendered_against_the_best_backend():
+    from bench import products as bp
+    update = {"algo": "sac-ref", "env": "Hopper-v5", "chosen": "mkl", "products": 29, "mflop": 596.6,
+              "mkl": 80.0, "onednn": 150.0}
+    amd = {"cpu_kind": "AuthenticAMD-26-AVX512", "cpu": "EPYC", "date": "d1", "rates": {},
+           "updates": [update, {**update, "env": "Humanoid-v5", "chosen": "onednn"}]}
+    text = bp.render([amd])
+    assert "| AuthenticAMD-26-AVX512 | `sac-ref` Hopper-v5 | 29 | 597 | 80 | 150 | mkl | 53% | **not met** |" in text
+    assert "| `sac-ref` Humanoid-v5 | 29 | 597 | 80 | 150 | onednn | 100% | met |" in text
+
+
+def test_update_rates_times_the_graphs_products_on_each_backend():
+    """Operands of the post-grad graph's shapes and strides, a stride-0 one included (the first
+    layer's expanded input), on both backends."""
+    from bench import products as bp
+    swapped = [("baddbmm", (((2, 1, 64), (64, 64, 1)), ((2, 128, 64), (0, 64, 1)), ((2, 64, 64), (4096, 64, 1)))),
+               ("bmm", (((2, 64, 128), (8192, 1, 64)), ((2, 128, 64), (8192, 64, 1))))]
+    got = bp.update_rates(swapped, rounds=1)
+    assert got["products"] == 2 and got["mflop"] == round((2 * 2 * 128 * 64 * 64 + 2 * 2 * 64 * 128 * 64) / 1e6, 1)
+    assert got["mkl"] > 0 and got["onednn"] > 0
+
+
 def test_bench_rows_of_two_cpu_kinds_both_stay():
     from bench.report import merged
     row = lambda kind, sps: [{"algo": "sac-ref", "env": "Hopper-v5", "sps": sps, "cpu_kind": kind},  # noqa: E731

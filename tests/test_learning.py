@@ -31,7 +31,7 @@ def final_returns(folder, n=3):
 
 # compile=default: the whole update compiled must learn as eager does (tests/test_speed.py compares them)
 @pytest.mark.slow
-@pytest.mark.parametrize("compile,matmul", [("off", "mkl"), ("default", "mkl"), ("off", "onednn")])
+@pytest.mark.parametrize("compile,matmul", [("off", "mkl"), ("default", "mkl"), ("off", "onednn"), ("default", "onednn")])
 def test_sac_learns_pendulum(tmp_path, compile, matmul):
     sets = SETS + [f"compile={compile}", f"matmul={matmul}"]  # each backend of the products learns
     rows, final = final_returns(run_one("sac", "Pendulum-v1", 0, "smoke", 6000, sets, tmp_path))
@@ -40,7 +40,7 @@ def test_sac_learns_pendulum(tmp_path, compile, matmul):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("compile,matmul", [("off", "mkl"), ("default", "mkl"), ("off", "onednn")])
+@pytest.mark.parametrize("compile,matmul", [("off", "mkl"), ("default", "mkl"), ("off", "onednn"), ("default", "onednn")])
 def test_mave_learns_pendulum_through_the_model_target(tmp_path, compile, matmul):
     sets = SETS + ["t1=2000", "std_bound=clamp", f"compile={compile}", f"matmul={matmul}"]
     rows, final = final_returns(run_one("mave-lin", "Pendulum-v1", 0, "smoke", 6000, sets, tmp_path))

@@ -10,7 +10,8 @@ numbers were made by the code before the speed changes (the buffer's NumPy row w
 index_select gathers, the update's loss copies only under CUDA graphs); each AMD kind's by the code
 after them, at a commit where the numbers of the kinds recorded before still matched. To record a
 new kind at such a commit: `python tests/test_numbers.py --record` (and `--record onednn` for the
-eager run on oneDNN's products, mave/products.py, where that backend is the faster).
+runs on oneDNN's products, mave/products.py, where that backend is the faster); either records the
+runs a kind has no file for and leaves the recorded ones alone.
 """
 import csv
 import sys
@@ -22,10 +23,11 @@ import pytest
 from mave.runlog import COLUMNS, cpu_fields, cpu_kind
 
 DATA = Path(__file__).resolve().parent / "data" / "numbers"
-# the products on MKL, as every run before there was a choice (mave/products.py); a kind whose eager
-# update `auto` puts on oneDNN has that run's numbers too, in <kind>/onednn/
+# the products on MKL, as every run before there was a choice (mave/products.py); a kind whose
+# updates `auto` puts on oneDNN has those runs' numbers too, in <kind>/onednn/: the eager update
+# (oneDNN's autograd.Function) and the compiled one (torch's gradients, oneDNN's products)
 RUNS = {"sac": ("sac", {"matmul": "mkl"}), "mave-eager": ("mave", {"compile": "off", "matmul": "mkl"})}
-ONEDNN_RUNS = {"mave-eager": ("mave", {"compile": "off", "matmul": "onednn"})}
+ONEDNN_RUNS = {"sac": ("sac", {"matmul": "onednn"}), "mave-eager": ("mave", {"compile": "off", "matmul": "onednn"})}
 UNTIMED = [c for c in COLUMNS if c not in ("wall_time_s", "sps")]
 
 
@@ -78,10 +80,12 @@ def test_short_run_gives_the_recorded_numbers(name, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not (DATA / KIND / "onednn").is_dir(), reason=f"no oneDNN numbers recorded for this CPU kind ({KIND})")
 @pytest.mark.parametrize("name", sorted(ONEDNN_RUNS))
 def test_short_run_on_onednn_gives_the_recorded_numbers(name, tmp_path):
-    expected = rows(DATA / KIND / "onednn" / f"{name}.csv")
+    path = DATA / KIND / "onednn" / f"{name}.csv"
+    if not path.exists():
+        pytest.skip(f"no oneDNN numbers of {name} recorded for this CPU kind ({KIND})")
+    expected = rows(path)
     got = short_run(name, tmp_path, ONEDNN_RUNS)
     assert got == expected
     assert got != rows(DATA / KIND / f"{name}.csv")  # the products ran on oneDNN, not on MKL
@@ -95,10 +99,11 @@ if __name__ == "__main__":
         runs = RUNS
     else:
         sys.exit("usage: python tests/test_numbers.py --record [onednn]")
-    if out.exists():
-        sys.exit(f"error: {out} exists; numbers of a kind are recorded once")
-    found = {name: short_run(name, Path(tempfile.mkdtemp()), runs) for name in sorted(runs)}
-    out.mkdir(parents=True)
+    missing = [name for name in sorted(runs) if not (out / f"{name}.csv").exists()]
+    if not missing:
+        sys.exit(f"error: {out} holds every run already; numbers of a kind are recorded once")
+    found = {name: short_run(name, Path(tempfile.mkdtemp()), runs) for name in missing}
+    out.mkdir(parents=True, exist_ok=True)
     for name, got in found.items():
         with open(out / f"{name}.csv", "w", newline="") as f:
             writer = csv.DictWriter(f, UNTIMED, lineterminator="\n")

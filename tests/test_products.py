@@ -1,5 +1,5 @@
 """The products' backends (mave/products.py): oneDNN's gradients are MKL's within float32 rounding on
-the update's shapes, a run records the backend it chose and keeps it when it resumes."""
+the update's shapes, eager and compiled; a run records the backend it chose and keeps it when it resumes."""
 import json
 
 import pytest
@@ -86,16 +86,68 @@ def test_a_run_keeps_its_backend_when_it_resumes(tmp_path):
     assert matmul_backend(Config(matmul="mkl"), tmp_path, resuming=True)["backend"] == "onednn"
 
 
-def test_the_compiled_update_keeps_mkl(tmp_path):
-    """torch 2.13's compile drops a custom backward under torch.func.grad (mave/products.py): asked for
-    oneDNN, a compiled run is refused before anything is written; `auto` gives it MKL untimed."""
-    from mave.errors import ConfigError
+def test_a_compiled_run_may_take_onednn(tmp_path, monkeypatch):
+    """`auto` times the products for a compiled run too, and `matmul=onednn` with compile on is a run."""
     from sweeps.spec import build_config
-    with pytest.raises(ConfigError, match="matmul=onednn trains the eager update only"):
-        build_config("sac", "Hopper-v5", 0, "paper", overrides={"matmul": "onednn"})
     cfg = build_config("sac", "Hopper-v5", 0, "paper")
-    assert cfg.compile != "off" and matmul_backend(cfg, tmp_path, resuming=False)["backend"] == "mkl"
-    assert build_config("sac", "Hopper-v5", 0, "paper", overrides={"matmul": "onednn", "compile": "off"}).matmul == "onednn"
+    assert cfg.compile != "off" and cfg.matmul == "auto"
+    products.choose.cache_clear()
+    monkeypatch.setattr(products, "product_rates", lambda *a, **k: {"mkl": 80.0, "onednn": 160.0})
+    assert matmul_backend(cfg, tmp_path, resuming=False)["backend"] == "onednn"
+    products.choose.cache_clear()
+    assert build_config("sac", "Hopper-v5", 0, "paper", overrides={"matmul": "onednn"}).matmul == "onednn"
+
+
+def counted_linear(monkeypatch) -> list:
+    """oneDNN's calls from here on, one entry each (the compiled graph's ops call `_linear` at run time)."""
+    calls, linear = [], products._linear
+    monkeypatch.setattr(products, "_linear", lambda *a: calls.append(1) or linear(*a))
+    return calls
+
+
+def test_the_compiled_update_takes_torchs_gradients_and_onednns_products(monkeypatch):
+    """Under oneDNN a compiled gradient is torch's formula (traced on torch's products, as the
+    eager backend does), and inductor's post-grad pass then runs every product on oneDNN: the
+    forward's and both of the backward's."""
+    g = torch.Generator().manual_seed(0)
+    x, w, b = torch.randn(2, 8, 5, generator=g), torch.randn(2, 5, 3, generator=g), torch.randn(2, 1, 3, generator=g)
+    weights = torch.randn(2, 8, 3, generator=g)
+
+    def loss(w, x):
+        return (products.baddbmm(b, x, w).relu() * weights).sum()
+    want = torch.func.grad(loss, argnums=(0, 1))(w, x)
+    for compiler in ("eager", "inductor"):  # eager: Dynamo's trace alone, no pass
+        with products.using("onednn"):
+            calls = counted_linear(monkeypatch)
+            torch.compiler.reset()
+            options = products.compile_options() if compiler == "inductor" else None
+            got = torch.compile(torch.func.grad(loss, argnums=(0, 1)), fullgraph=True, backend=compiler,
+                                options=options)(w, x)
+        for m, d in zip(want, got):
+            torch.testing.assert_close(d, m, rtol=1e-5, atol=1e-5)
+        # two members: the forward, grad_x and grad_w, each a oneDNN linear per member
+        assert len(calls) == (6 if compiler == "inductor" else 0)
+    assert products.compile_options() == {}  # MKL: no pass
+
+
+def test_the_pass_leaves_other_products_alone():
+    """Only float32 CPU products with one bias row a member are swapped: a float64 bmm and a
+    baddbmm with a full bias stay torch's."""
+    graph = torch.fx.Graph()
+    args = {}
+    for name, shape, dtype in (("x", (2, 4, 3), torch.float64), ("w", (2, 3, 5), torch.float64),
+                               ("bf", (2, 4, 5), torch.float32), ("xf", (2, 4, 3), torch.float32),
+                               ("wf", (2, 3, 5), torch.float32), ("b1", (2, 1, 5), torch.float32)):
+        args[name] = graph.placeholder(name)
+        args[name].meta["val"] = torch.empty(shape, dtype=dtype)
+    aten = torch.ops.aten
+    kept = [graph.call_function(aten.bmm.default, (args["x"], args["w"])),
+            graph.call_function(aten.baddbmm.default, (args["bf"], args["xf"], args["wf"]))]
+    graph.call_function(aten.baddbmm.default, (args["b1"], args["xf"], args["wf"]))
+    graph.output(tuple(graph.nodes)[-1])
+    products.OneDNNProducts()(graph)
+    targets = [n.target for n in graph.nodes if n.op == "call_function"]
+    assert targets == [kept[0].target, kept[1].target, torch.ops.mave.onednn_baddbmm.default]
 
 
 def test_unknown_backend_is_refused():
@@ -118,18 +170,6 @@ def test_a_run_records_its_backend_in_config_json_and_its_log(tmp_path, capsys):
     chosen = json.loads((auto / "config.json").read_text())["matmul"]
     assert chosen["backend"] in products.BACKENDS and set(chosen["gflops"]) == set(products.BACKENDS)
     assert chosen["chosen_by"].startswith("timing")
-
-
-def test_compiled_code_never_takes_onednn_even_where_the_process_chose_it():
-    """A process whose eager run chose oneDNN may compile another update later (a sweep's worker):
-    the traced products stay MKL's, so the compiled gradients are right."""
-    x, w, b = torch.randn(2, 8, 5), torch.randn(2, 5, 3, requires_grad=True), torch.randn(2, 1, 3)
-    def loss(w):
-        return products.baddbmm(b, x, w).square().sum()
-    with products.using("onednn"):
-        torch.compiler.reset()
-        got = torch.compile(torch.func.grad(loss), fullgraph=True, backend="eager")(w)
-    torch.testing.assert_close(got, torch.func.grad(loss)(w), rtol=1e-5, atol=1e-5)
 
 
 def test_timing_the_products_leaves_torchs_random_state_alone():

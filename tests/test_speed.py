@@ -8,6 +8,7 @@ import torch
 
 from baselines.registry import AGENTS
 from baselines.td3 import DeterministicPolicy
+from mave import products
 from mave.buffer import Batch
 from mave.config import Config
 from mave.nets import BatchedLinear
@@ -158,20 +159,18 @@ COMPILED = {"sac": {}, "td3": {}, "mave": {}, "sac-ref": {"agent": "sac", "polic
             "brac-v": {"agent": "brac", "brac_variant": "value"}}
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", list(COMPILED))
-def test_compiled_update_gives_the_eager_numbers(name):
-    """The whole update compiled (about half a minute on CPU) against eager: 20 updates from one
-    state on the same batches give the same losses and parameters (optimiser state included)."""
-    settings = {"agent": name, **COMPILED[name]}
-    runs = {}
-    for mode in ("off", "default"):
-        torch.manual_seed(0)
+def trained(settings: dict, mode: str, matmul: str = "mkl"):
+    torch.manual_seed(0)
+    with products.using(matmul):
         agent = AGENTS[settings["agent"]](Config(hidden=32, compile=mode, **settings), OBS, ACT)
-        runs[mode] = train(agent, batches(20))
-        if mode == "default":
-            assert agent.compiled_iteration is not None
-    (eager_out, eager_params), (comp_out, comp_params) = runs["off"], runs["default"]
+        out = train(agent, batches(20))
+    if mode == "default":
+        assert agent.compiled_iteration is not None
+    return out
+
+
+def assert_same_training(eager, compiled):
+    (eager_out, eager_params), (comp_out, comp_params) = eager, compiled
     assert any("actor_loss" in out for out in eager_out)
     for e, c in zip(eager_out, comp_out):
         assert e.keys() == c.keys()
@@ -182,9 +181,36 @@ def test_compiled_update_gives_the_eager_numbers(name):
     # near-zero gradient can move it by up to that; a third of one step is the tolerance
     for e, c in zip(eager_params, comp_params):
         assert torch.allclose(e, c, rtol=1e-4, atol=1e-4)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(COMPILED))
+def test_compiled_update_gives_the_eager_numbers(name):
+    """The whole update compiled (about half a minute on CPU) against eager: 20 updates from one
+    state on the same batches give the same losses and parameters (optimiser state included)."""
+    settings = {"agent": name, **COMPILED[name]}
+    eager = trained(settings, "off")
+    assert_same_training(eager, trained(settings, "default"))
     torch.manual_seed(0)
     start = train(AGENTS[settings["agent"]](Config(hidden=32, **settings), OBS, ACT), [])[1]
-    assert any(not torch.allclose(e, s) for e, s in zip(eager_params, start))  # it trained
+    assert any(not torch.allclose(e, s) for e, s in zip(eager[1], start))  # it trained
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["sac", "mave"])
+def test_compiled_update_on_onednn_gives_the_eager_numbers(name, monkeypatch):
+    """The compiled update with its products on oneDNN (inductor's post-grad pass, mave/products.py)
+    against eager on MKL: the same losses and parameters within float32 rounding, every product of
+    the update on oneDNN."""
+    settings = {"agent": name, **COMPILED[name]}
+    calls, linear = [], products._linear
+    monkeypatch.setattr(products, "_linear", lambda *a: calls.append(1) or linear(*a))
+    compiled = trained(settings, "default", "onednn")
+    assert calls  # the products ran on oneDNN ...
+    torch.compiler.reset()
+    calls.clear()
+    assert_same_training(trained(settings, "off"), compiled)
+    assert not calls  # ... and the MKL run's never did
 
 
 cuda = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device")

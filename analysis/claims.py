@@ -25,7 +25,7 @@ import pandas as pd
 
 from . import forces, stats
 from .claims_families import (FAMILIES, FAMILY_LABELS, elsewhere, families, is_decided, mark_family, planned_row,
-                              primary_family, read_plan, shown_family, verdict_kind, with_budget)
+                              primary_family, read_plan, shown_family, with_budget)
 from .claims_registry import BASELINES, CLAIMS, GRID, MIN_RUNS_VERDICT, PAPER_NUMBERS, PROBES, PROFILE, REPS
 from .claims_rows import compare, cost_claim, level, model_claim, offline_keep, per_run, q_bias_claim, spread
 from .claims_runs import PLATEAU_WORDS, arm_summary, commits_words, run_table
@@ -120,7 +120,7 @@ def answer_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dic
     """The page's first screen: each primary family's verdicts, what else is decided, what would
     decide the rest."""
     decided = table[(table["family"] == "secondary (exploratory)")
-                    & is_decided(table["verdict"])] if not table.empty else table
+                    & is_decided(table)] if not table.empty else table
     lines = [ANSWER_BEGIN, ""]
     for key, family in fams.items():
         shown = shown_family(family)
@@ -163,7 +163,8 @@ def record(results: Path, bench_path: Path | None, plan: dict) -> dict:
 def tidy(results: str | Path | None = None, bench_path: str | Path | None = None,
          plan: dict | None = None) -> pd.DataFrame:
     """docs/CLAIMS.md's claims table as a DataFrame, one row a comparison (its family, claim, task,
-    arms, intervals and verdict): the rows the page renders, for a notebook or a script. By
+    arms, intervals and verdict): the rows the page renders, for a notebook or a script, with
+    `verdict kind`, a `Verdict` the row's test set (filter on it, not on the verdict's words). By
     default from the committed record and bench record, wherever it is called from."""
     root = GRID.parents[2]
     plan = read_plan() if plan is None else plan
@@ -187,7 +188,7 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
               if not df.empty else {})
     counts = arm_summary(runs) if not runs.empty else pd.DataFrame()
     bounds = forces.bound_table(forces.read_forces(results, PROFILE), runs)
-    verdicts = table["verdict"].map(verdict_kind).value_counts().to_dict() if not table.empty else {}
+    verdicts = table["verdict kind"].map(str).value_counts().to_dict() if not table.empty else {}
     per_run_rows = run_table(done, runs, results) if not runs.empty else pd.DataFrame()
     tested = int((table["test (fixes the verdict)"] != "").sum()) if not table.empty else 0
     text = [BEGIN, "", f"Made by `{command}` from {results} (profile `{PROFILE}`) and {bench_path}. "
@@ -208,7 +209,7 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
             f"the other profiles' runs are in their own tables below): {versions_words(Path(results) / PROFILE)}.", "",
             f"Commits: {commits_words(list(per_run_rows['commit'])) if not runs.empty else 'no runs'}.", "",
             "Verdicts: " + (", ".join(f"{n} {v}" for v, n in sorted(verdicts.items())) or "none") + ".", "",
-            markdown(table) if not table.empty else "(no claim could be computed: no runs)", "",
+            markdown(table.drop(columns="verdict kind")) if not table.empty else "(no claim could be computed: no runs)", "",
             "Complete runs per task and arm, with their mean final return, the k their target ended at "
             "and the mean over runs of the largest policy std each logged:", "",
             markdown(counts) if not counts.empty else "(none)", "",
@@ -249,7 +250,7 @@ def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame) -> str:
             lines.append(f"- {r['task']}, {r['policy']}: not run yet." if np.isnan(mave) or np.isnan(sac) else
                          f"- {r['task']}, {r['policy']}: `{r['MAVE']}` {mave:,.0f} against `{r['SAC']}` {sac:,.0f} "
                          f"({r['runs']} runs): {r['verdict']}.")
-    decided = table[(table["family"] == "secondary (exploratory)") & is_decided(table["verdict"])]
+    decided = table[(table["family"] == "secondary (exploratory)") & is_decided(table)]
     words = [decided_words(r) for _, r in decided.iterrows()]
     lines.append(f"- Secondary rows decided (exploratory, uncorrected): {len(decided)}"
                  + (": " + "; ".join(words) if words else "") + ".")

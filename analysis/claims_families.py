@@ -11,7 +11,7 @@ import yaml
 from sweeps.seeds import parse_seeds, planned_runs  # the grid file's spelling of seeds (torch-free)
 
 from . import stats
-from .claims_registry import Claim, GRID, MIN_RUNS_VERDICT, POLICIES, PROFILE
+from .claims_registry import DECIDED, Claim, GRID, MIN_RUNS_VERDICT, POLICIES, PROFILE, Verdict
 from .claims_rows import budget_words, compare, too_few, values
 
 
@@ -97,13 +97,16 @@ def primary_family(runs: pd.DataFrame, plan: dict | None, key: str = "primary") 
         budget = r.pop("_budget")
         r["Holm p"] = p
         if min(len(x), len(y)) < MIN_RUNS_VERDICT:
+            r["verdict kind"] = Verdict.TOO_FEW
             r["verdict"] = too_few(**{r["MAVE"]: len(x), r["SAC"]: len(y)})
             r["what would decide it"] = f"{MIN_RUNS_VERDICT} complete runs an arm, then the grid's seeds"
         elif p < level:
-            r["verdict"] = with_budget("reproduced" if r["difference"] > 0 else "contradicted", budget)
+            r["verdict kind"] = Verdict.REPRODUCED if r["difference"] > 0 else Verdict.CONTRADICTED
+            r["verdict"] = with_budget(str(r["verdict kind"]), budget)
             r["what would decide it"] = "this budget"
         else:
-            r["verdict"] = "undecided at this budget"
+            r["verdict kind"] = Verdict.UNDECIDED
+            r["verdict"] = str(Verdict.UNDECIDED)
             n = stats.runs_for_power(x, y, level / len(rows))
             r["what would decide it"] = (f"about {n} runs an arm for 80% power at Holm's first level "
                                          f"({level:g} / {len(rows)}), if the true difference and spread are the "
@@ -143,13 +146,11 @@ def mark_family(table: pd.DataFrame, family: pd.DataFrame, label: str = "primary
                & table["_arms"].map(lambda arms: arms == (f["MAVE"], f["SAC"])))
         table.loc[hit, "family"] = primary
         table.loc[hit, "verdict"] = f["verdict"]
+        table.loc[hit, "verdict kind"] = f["verdict kind"]
         if not np.isnan(f["Holm p"]):
             table.loc[hit, "test (fixes the verdict)"] += f"; p {f['p']:.3g}, Holm p {f['Holm p']:.3g}"
         table.loc[hit, "decided by"] = f["what would decide it"]
     return table
-
-
-DECIDED = ("reproduced", "contradicted")
 
 
 def with_budget(verdict: str, budget: str) -> str:
@@ -161,21 +162,14 @@ def with_budget(verdict: str, budget: str) -> str:
     return verdict
 
 
-def is_decided(verdicts: pd.Series) -> pd.Series:
-    """Which verdicts reproduce or contradict their claim, whatever particulars follow the word."""
-    return verdicts.map(verdict_kind).isin(DECIDED)
-
-
-def verdict_kind(v: str) -> str:
-    """A verdict without its particulars, for the page's count."""
-    v = v.split(" (")[0].split(";")[0]
-    v = v.split(" at ")[0] if v.startswith(DECIDED) else v  # "contradicted at 100k steps"
-    return v.replace("undecided: ", "").split(":")[0].strip()
+def is_decided(table: pd.DataFrame) -> pd.Series:
+    """Which rows reproduce or contradict their claim: their verdict's kind, as the test set it."""
+    return table["verdict kind"].isin(DECIDED)
 
 
 def shown_family(family: pd.DataFrame) -> pd.DataFrame:
-    """A family's table as the page prints it."""
-    shown = family.copy()
+    """A family's table as the page prints it (its verdicts in words)."""
+    shown = family.drop(columns="verdict kind", errors="ignore")
     if not shown.empty:
         shown["Welch 95%"] = shown["Welch 95%"].map(lambda t: "" if np.isnan(t[0]) else f"[{t[0]:.0f}, {t[1]:.0f}]")
         for col in ("MAVE's mean", "SAC's mean", "difference"):

@@ -3,6 +3,7 @@ whether it is about late training; the arms and levels the rows name."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
 
 
@@ -15,14 +16,35 @@ BASELINES = ["sac", "td3", "brac", "mbpo"]
 OFFLINE_TOLERANCE = 0.1  # "keeps its T1 performance": the off-line change within -10% of the return at T1
 
 
+class Verdict(StrEnum):
+    """What a row's test decided, set where the test is made: the kind of its verdict, whose words
+    add the particulars (its budget, the runs too few, what the runs show instead)."""
+    REPRODUCED = "reproduced"
+    CONTRADICTED = "contradicted"
+    NOT_REPRODUCED = "not reproduced"  # claim 9: neither a tiny share of MBPO's cost nor above it
+    UNDECIDED = "undecided at this budget"  # a claim about late training, its interval across 0
+    NOT_SHOWN = "not shown"  # any other claim's interval across 0: it shows nothing either way
+    TOO_FEW = "too few runs"
+    NOT_RUN = "not run"
+    NOT_TESTABLE = "not testable"  # claim 7 where SAC does not overestimate
+    NO_LEVEL = "the paper states no error level to test"
+    NO_BENCH = "no bench record"
+    RAISES = "raises it"  # a question with no direction (claim N): above 0, below 0, neither
+    LOWERS = "lowers it"
+    NOT_MOVED = "not shown to move it"
+
+
+DECIDED = (Verdict.REPRODUCED, Verdict.CONTRADICTED)
+
+
 @dataclass(frozen=True)
 class Claim:
     number: str
     text: str
     where: str
     late: bool  # about late training: an interval covering 0 is "undecided at this budget"
-    # a question with no direction (what a reading changes): the words for above 0, below 0, neither
-    outcomes: tuple[str, str, str] | None = None
+    # a question with no direction (what a reading changes): the verdicts for above 0, below 0, neither
+    outcomes: tuple[Verdict, Verdict, Verdict] | None = None
 
 
 CLAIMS = {
@@ -40,7 +62,7 @@ CLAIMS = {
     "9": Claim("9", "the model term costs tiny computation next to MBPO's rollouts", "Section 4.3", False),
     "H": Claim("H", "MAVE's plateau at k = 1 goes away with {b}", "the harness's own finding", False),
     "N": Claim("N", "the exploration noise read as a variance (std 0.447) moves {b}", "Section 6, Table 1", False,
-               ("raises it", "lowers it", "not shown to move it")),
+               (Verdict.RAISES, Verdict.LOWERS, Verdict.NOT_MOVED)),
 }
 POLICIES = {"sac": "the paper's clipped Normal", "sac-squashed": "the squashed policy"}
 PAPER_NUMBERS = {"Hopper-v5": 3700, "Walker2d-v5": 5000, "Humanoid-v5": 6200}

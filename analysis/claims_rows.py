@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 
 from . import stats
-from .claims_registry import Claim, MIN_RUNS_VERDICT, OFFLINE_TOLERANCE, PAPER_BUDGET, REPS
+from .claims_registry import DECIDED, Claim, MIN_RUNS_VERDICT, OFFLINE_TOLERANCE, PAPER_BUDGET, REPS, Verdict
 
 
 def per_run(df: pd.DataFrame) -> pd.DataFrame:
@@ -50,24 +50,24 @@ def interval(x: np.ndarray, y: np.ndarray | None = None, statistic=None) -> tupl
     return point, lo, hi
 
 
-def verdict(claim: Claim, direction: int, lo: float, hi: float) -> str:
+def verdict(claim: Claim, direction: int, lo: float, hi: float) -> Verdict:
     """The verdict of an interval on a claim that says the difference has sign `direction`."""
     if claim.outcomes:
         up, down, neither = claim.outcomes
         return up if lo > 0 else down if hi < 0 else neither
     if direction * lo > 0 and direction * hi > 0:
-        return "reproduced"
+        return Verdict.REPRODUCED
     if direction * lo < 0 and direction * hi < 0:
-        return "contradicted"
-    return "undecided at this budget" if claim.late else "not shown"  # an interval across 0 shows nothing either way
+        return Verdict.CONTRADICTED
+    return Verdict.UNDECIDED if claim.late else Verdict.NOT_SHOWN  # an interval across 0 shows nothing either way
 
 
-def decided_by(claim: Claim, result: str) -> str:
+def decided_by(claim: Claim, result: Verdict) -> str:
     """The budget that decides a row: this one where the test decided it, the paper's where a claim
     about late training is left open."""
     if not claim.late:
         return "this budget"
-    if result in ("reproduced", "contradicted"):
+    if result in DECIDED:
         return "this budget (the paper's curves run 1M-3M steps)"
     return PAPER_BUDGET
 
@@ -88,12 +88,15 @@ def budget_words(runs: pd.DataFrame) -> str:
     return "no runs" if steps.empty else f"{steps.max() / 1000:g}k steps"
 
 
-def row(claim: Claim, env: str, arms: str, seeds: str, budget: str, final: str, auc: str, result: str,
-        decides: str, test: str = "", **words) -> dict:
+def row(claim: Claim, env: str, arms: str, seeds: str, budget: str, final: str, auc: str, kind: Verdict,
+        decides: str, test: str = "", said: str | None = None, **words) -> dict:
+    """One comparison: its verdict's kind as its test decided it (`verdict kind`), and its words
+    (`said`, the kind's own where it has no particulars)."""
     return {"_claim": claim.number, "_fixed": False, "claim": f"{claim.number}. {claim.text.format(**words)}",
             "where": claim.where, "task": env,
             "arms (complete runs)": f"{arms} ({seeds})", "budget": budget, "final return": final,
-            "AUC": auc, "test (fixes the verdict)": test, "verdict": result, "decided by": decides}
+            "AUC": auc, "test (fixes the verdict)": test, "verdict": said or str(kind), "decided by": decides,
+            "verdict kind": kind}
 
 
 def named_interval(name: str, lo: float, hi: float) -> str:
@@ -107,8 +110,8 @@ def compare(claim: Claim, runs: pd.DataFrame, env: str, first: str, second: str,
     budget = budget_words(runs[runs["env"] == env])
     short = too_few(**{first: len(x), second: len(y)})
     if short:
-        return row(claim, env, f"{first} - {second}", f"{len(x)} / {len(y)}", budget, "", "", short,
-                   decided_by(claim, short), **words)
+        return row(claim, env, f"{first} - {second}", f"{len(x)} / {len(y)}", budget, "", "", Verdict.TOO_FEW,
+                   decided_by(claim, Verdict.TOO_FEW), said=short, **words)
     final, auc = interval(x, y), interval(values(runs, first, env, "auc"), values(runs, second, env, "auc"))
     lo, hi = stats.welch_ci(x, y)
     head, result = f"{x.mean():.0f} vs {y.mean():.0f}: ", verdict(claim, direction, lo, hi)
@@ -128,8 +131,8 @@ def spread(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> dict:
     budget = budget_words(runs[runs["env"] == env])
     short = too_few(**{a: len(x), b: len(y)})
     if short:
-        return row(claim, env, f"spread {a} - {b}", f"{len(x)} / {len(y)}", budget, "", "", short,
-                   decided_by(claim, short), b=b)
+        return row(claim, env, f"spread {a} - {b}", f"{len(x)} / {len(y)}", budget, "", "", Verdict.TOO_FEW,
+                   decided_by(claim, Verdict.TOO_FEW), said=short, b=b)
     mad_diff = lambda s: (np.abs(s[0] - np.median(s[0], -1, keepdims=True)).mean(-1)  # noqa: E731
                           - np.abs(s[1] - np.median(s[1], -1, keepdims=True)).mean(-1))
     final = interval(x, y, mad_diff)
@@ -146,13 +149,12 @@ def level(claim: Claim, runs: pd.DataFrame, env: str, algo: str, target: float) 
     x = values(runs, algo, env, "final_return")
     budget = budget_words(runs[runs["env"] == env])
     if len(x) == 0:
-        return row(claim, env, algo, "0", budget, "not run", "", "undecided: not run",
-                   PAPER_BUDGET, n=f"{target:,.0f}", task=env)
+        return row(claim, env, algo, "0", budget, "not run", "", Verdict.NOT_RUN,
+                   PAPER_BUDGET, said="undecided: not run", n=f"{target:,.0f}", task=env)
     measured = fmt(x.mean(), *stats.t_ci(x)) if len(x) >= MIN_RUNS_VERDICT else f"{x.mean():.0f} ({len(x)} runs)"
     # a return at 100k steps can neither confirm nor refute one the paper reports at 1M-3M
     return row(claim, env, algo, str(len(x)), budget, f"{measured}; the paper: {target:,.0f}", "",
-               "undecided at this budget",
-               PAPER_BUDGET, n=f"{target:,.0f}", task=env)
+               Verdict.UNDECIDED, PAPER_BUDGET, n=f"{target:,.0f}", task=env)
 
 
 def offline_change(runs: pd.DataFrame, env: str, algo: str) -> tuple[pd.DataFrame, np.ndarray]:
@@ -168,11 +170,11 @@ def offline_keep(claim: Claim, runs: pd.DataFrame, env: str, algo: str, control:
     budget = budget_words(runs[runs["env"] == env])
     short = too_few(**{algo: len(here)})
     if short:
-        return row(claim, env, f"{algo}: final - at T1", str(len(here)), budget, "", "", short,
-                   decided_by(claim, short))
+        return row(claim, env, f"{algo}: final - at T1", str(len(here)), budget, "", "", Verdict.TOO_FEW,
+                   decided_by(claim, Verdict.TOO_FEW), said=short)
     margin = -OFFLINE_TOLERANCE * here["at_t1"].mean()
     lo, hi = stats.t_ci(change)
-    result = ("reproduced" if lo > margin else "contradicted" if hi < margin else "undecided at this budget")
+    result = Verdict.REPRODUCED if lo > margin else Verdict.CONTRADICTED if hi < margin else Verdict.UNDECIDED
     beside = ""
     if control is not None:
         there, moved = offline_change(runs, env, control)
@@ -200,7 +202,8 @@ def q_bias_claim(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> 
     budget = budget_words(runs[runs["env"] == env])
     short = too_few(**{a: len(x), b: len(y)})
     if short:
-        return row(claim, env, f"bias size {a} - {b}", f"{len(x)} / {len(y)}", budget, "", "", short, "this budget")
+        return row(claim, env, f"bias size {a} - {b}", f"{len(x)} / {len(y)}", budget, "", "", Verdict.TOO_FEW,
+                   "this budget", said=short)
     lo, hi = stats.welch_ci(np.abs(x), np.abs(y))
     size = "smaller" if hi < 0 else "larger" if lo > 0 else "not shown different"
     sign_a, sign_b = bias_words(x), bias_words(y)
@@ -214,16 +217,17 @@ def q_bias_claim(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> 
                f"{relative}; over the last 10% of its points instead: {a} {xl.mean():.1f} ({bias_words(xl)}), "
                f"{b} {yl.mean():.1f} ({bias_words(yl)}), size {size_l} (Welch [{lo_l:.1f}, {hi_l:.1f}]): the windows "
                + ("agree" if (size_l, bias_words(yl)) == (size, sign_b) else "disagree"))
+    said = None
     if sign_b == "overestimates":
-        result = {"smaller": "reproduced", "larger": "contradicted"}.get(size, "not shown")
+        result = {"smaller": Verdict.REPRODUCED, "larger": Verdict.CONTRADICTED}.get(size, Verdict.NOT_SHOWN)
     else:
         more = {"smaller": "less", "larger": "more"}.get(size)
         what = (f"{a} {sign_a} {more}" if more and sign_a != "no bias shown" else f"{a}'s bias is {size}")
-        result = f"not testable: {b} does not overestimate here ({sign_b}); {what}"
+        result, said = Verdict.NOT_TESTABLE, f"not testable: {b} does not overestimate here ({sign_b}); {what}"
     return row(claim, env, f"bias size {a} - {b}", f"{len(x)} / {len(y)}", budget,
                f"q_bias {a} {x.mean():.1f} ({sign_a}), {b} {y.mean():.1f} ({sign_b}); size of the bias: "
                + fmt(*interval(np.abs(x), np.abs(y))) + f"; {windows}", "",
-               result, "this budget", named_interval("Welch on the size", lo, hi))
+               result, "this budget", named_interval("Welch on the size", lo, hi), said=said)
 
 
 def model_claim(claim: Claim, runs: pd.DataFrame, env: str, algo: str) -> dict:
@@ -232,10 +236,11 @@ def model_claim(claim: Claim, runs: pd.DataFrame, env: str, algo: str) -> dict:
     budget = budget_words(runs[runs["env"] == env])
     decides = "a stated level (none in the paper)"  # more runs alone would not decide it
     if len(s) < MIN_RUNS_VERDICT:
-        return row(claim, env, algo, str(len(s)), budget, "", "", too_few(**{algo: len(s)}) or "", decides)
+        return row(claim, env, algo, str(len(s)), budget, "", "", Verdict.TOO_FEW, decides,
+                   said=too_few(**{algo: len(s)}))
     spans = [f"{v.mean():.3g} (runs {v.min():.3g}-{v.max():.3g})" for v in (s, r)]
     return row(claim, env, algo, str(len(s)), budget, f"state MSE per element {spans[0]}; reward MSE {spans[1]}", "",
-               "undecided: the paper states no error level to test", decides)
+               Verdict.NO_LEVEL, decides, said="undecided: the paper states no error level to test")
 
 
 def cost_claim(claim: Claim, bench: dict | None) -> list[dict]:
@@ -244,7 +249,8 @@ def cost_claim(claim: Claim, bench: dict | None) -> list[dict]:
     above one."""
     out = []
     if not bench:
-        return [row(claim, "", "mave, sac, mbpo", "", "", "no bench record", "", "undecided: no bench record", "")]
+        return [row(claim, "", "mave, sac, mbpo", "", "", "no bench record", "", Verdict.NO_BENCH, "",
+                    said="undecided: no bench record")]
     extra = {}
     for pair in bench.get("pairs", []):
         by = {p["algo"]: p for p in pair}
@@ -256,7 +262,8 @@ def cost_claim(claim: Claim, bench: dict | None) -> list[dict]:
             continue
         (mave, sac1), (mbpo, sac2) = extra[("mave", env)], extra[("mbpo", env)]
         share = (mave - sac1) / (mbpo - sac2)
-        result = "reproduced" if share < 0.25 else "contradicted" if share >= 1.0 else "not reproduced"
+        result = (Verdict.REPRODUCED if share < 0.25 else Verdict.CONTRADICTED if share >= 1.0
+                  else Verdict.NOT_REPRODUCED)
         out.append(row(claim, env, "mave, sac, mbpo (make bench)", "the pairs' mean steps/s", "bench",
                        f"ms/step: mave {mave:.1f}, sac {sac1:.1f}; mbpo {mbpo:.1f}, sac {sac2:.1f}; MAVE's extra is "
                        f"{100 * share:.0f}% of MBPO's (reproduced below 25%)", "", result, "this budget"))

@@ -5,8 +5,9 @@ One layer's forward and backward products (forward, grad_x, grad_w) on one threa
 256 shape and at the twin critics' hidden layer of Table 1 (2 members, batch 256, 256 units). The
 same measurement as a run's `matmul=auto` choice, longer. Then the update's own products: every
 product of `sac-ref`'s compiled update (forward and backward, as inductor's post-grad graph holds
-them, with their shapes and strides), timed as one set on each backend, so a reader sees the rate
-the chosen backend gives the whole update against the best one. `make bench` runs it too; on its
+them, with their shapes and strides), timed as one set all on MKL, all on oneDNN, and as the
+compiled update runs them under oneDNN (the pass swaps the products `worth_swapping` picks), so a
+reader sees the rate the update gets against the best single backend's. `make bench` runs it too; on its
 own it needs a quiet core (pause any sweep: its runs resume from their checkpoints).
 """
 from __future__ import annotations
@@ -38,9 +39,9 @@ def measure_products() -> dict:
             "updates": updates}
 
 
-def update_products(algo: str, env: str) -> list[tuple[str, tuple]]:
+def update_products(algo: str, env: str) -> list[tuple[str, tuple, bool]]:
     """The products of `algo`'s compiled update on `env`: the post-grad pass's record of a short run
-    compiled on oneDNN (inductor's caches off, so the pass runs)."""
+    compiled on oneDNN (inductor's caches off, so the pass runs), each with whether it was swapped."""
     import tempfile
 
     import torch
@@ -52,12 +53,12 @@ def update_products(algo: str, env: str) -> list[tuple[str, tuple]]:
             torch._inductor.config.patch(force_disable_caches=True):
         trainer = make_run(bench_config(algo, env, 200, 100, {"matmul": "onednn"}), Path(tmp))
         trainer.run()
-        return trainer.agent.compile_options["post_grad_custom_post_pass"].swapped
+        return trainer.agent.compile_options["post_grad_custom_post_pass"].seen
 
 
-def update_rates(swapped: list[tuple[str, tuple]], rounds: int = 10) -> dict[str, float]:
-    """GFLOP/s of one update's set of products on each backend: MKL's `bmm`/`baddbmm` and the
-    oneDNN ops the pass puts in their place, on operands of the graph's shapes and strides."""
+def update_rates(seen: list[tuple[str, tuple, bool]], rounds: int = 10) -> dict[str, float]:
+    """GFLOP/s of one update's set of products all on MKL (`bmm`/`baddbmm`), all on the oneDNN ops,
+    and as the pass chose (`update`), on operands of the graph's shapes and strides."""
     import time
 
     import torch
@@ -68,15 +69,17 @@ def update_rates(swapped: list[tuple[str, tuple]], rounds: int = 10) -> dict[str
     def operand(shape, stride):  # a stride of 0 (the first layer's expanded input) shares its rows
         size = 1 + sum((n - 1) * st for n, st in zip(shape, stride))
         return torch.randn(size, generator=gen).as_strided(shape, stride)
-    calls = [(op, [operand(*o) for o in operands]) for op, operands in swapped]
-    ops = {"mkl": {"bmm": torch.bmm, "baddbmm": torch.baddbmm},
-           "onednn": {"bmm": products.onednn_bmm, "baddbmm": products.onednn_baddbmm}}
-    flops = sum(2 * x.shape[0] * x.shape[1] * x.shape[2] * w.shape[2] for _, (*_, x, w) in calls)
+    calls = [(op, [operand(*o) for o in operands], swapped) for op, operands, swapped in seen]
+    mkl = {"bmm": torch.bmm, "baddbmm": torch.baddbmm}
+    dnn = {"bmm": products.onednn_bmm, "baddbmm": products.onednn_baddbmm}
+    ops = {"mkl": lambda op, swapped: mkl[op], "onednn": lambda op, swapped: dnn[op],
+           "update": lambda op, swapped: (dnn if swapped else mkl)[op]}
+    flops = sum(2 * x.shape[0] * x.shape[1] * x.shape[2] * w.shape[2] for _, (*_, x, w), _ in calls)
 
     def timed(name: str) -> float:
         start = time.perf_counter()
-        for op, args in calls:
-            ops[name][op](*args)
+        for op, args, swapped in calls:
+            ops[name](op, swapped)(*args)
         return time.perf_counter() - start
     for name in ops:  # oneDNN builds its kernels at the first call of a shape
         timed(name)
@@ -84,8 +87,8 @@ def update_rates(swapped: list[tuple[str, tuple]], rounds: int = 10) -> dict[str
     for _ in range(rounds):  # the backends taking turns, so a change in the machine's load falls on both
         for name in ops:
             best[name] = min(best[name], timed(name))
-    return {name: round(flops / best[name] / 1e9, 1) for name in ops} | {"products": len(calls),
-                                                                       "mflop": round(flops / 1e6, 1)}
+    return {name: round(flops / best[name] / 1e9, 1) for name in ops} | {
+        "products": len(calls), "swapped": sum(s for *_, s in calls), "mflop": round(flops / 1e6, 1)}
 
 
 def merged(record: dict, found: dict) -> dict:
@@ -98,7 +101,7 @@ def render(measured: list[dict]) -> str:
     from mave.products import BACKENDS
     lines = [START, "", "GFLOP/s of one layer's float32 forward and backward products on one pinned core "
              "(`python -m bench.products`), per CPU kind and backend; a run's `matmul=auto` takes oneDNN "
-             "for its eager update where it is at least 1.2x MKL on the critic's shape (mave/products.py).", "",
+             "for its update, eager or compiled, where it is at least 1.2x MKL on the critic's shape (mave/products.py).", "",
              "| CPU kind | CPU | shape | " + " | ".join(BACKENDS) + " | measured |",
              "|---|---|---|" + "---:|" * len(BACKENDS) + "---|"]
     for m in sorted(measured, key=lambda m: m["cpu_kind"]):
@@ -106,17 +109,20 @@ def render(measured: list[dict]) -> str:
             lines.append(f"| {m['cpu_kind']} | {m['cpu']} | {shape} | "
                          + " | ".join(f"{rates[b]:.0f}" for b in BACKENDS) + f" | {m['date']} |")
     lines += ["", "Every product of one compiled update (forward and backward, the shapes and strides of "
-              "inductor's post-grad graph), timed as one set on each backend: the rate `matmul=auto`'s "
-              "choice (made on the critic's shape above) gives the whole update, against the best "
-              "backend's on the same set (asked: at least 80%).", "",
-              "| CPU kind | update | products | MFLOP | " + " | ".join(BACKENDS) + " | auto takes | of the best | |",
-              "|---|---|---:|---:|" + "---:|" * len(BACKENDS) + "---|---:|---|"]
+              "inductor's post-grad graph), timed as one set: all on MKL, all on oneDNN, and as the update "
+              "runs them under `matmul=auto`'s choice (made on the critic's shape above; under oneDNN the "
+              "products `worth_swapping` picks, the rest on MKL). Asked: the update's rate at least 80% "
+              "of the better backend's on the same set.", "",
+              "| CPU kind | update | products (on oneDNN) | MFLOP | mkl | onednn | auto takes | the update | "
+              "of the better | |", "|---|---|---:|---:|---:|---:|---|---:|---:|---|"]
     for m in sorted(measured, key=lambda m: m["cpu_kind"]):
         for u in m.get("updates", []):
-            share = u[u["chosen"]] / max(u[b] for b in BACKENDS)
-            lines.append(f"| {m['cpu_kind']} | `{u['algo']}` {u['env']} | {u['products']} | {u['mflop']:.0f} | "
-                         + " | ".join(f"{u[b]:.0f}" for b in BACKENDS)
-                         + f" | {u['chosen']} | {share:.0%} | {'met' if share >= 0.8 else '**not met**'} |")
+            runs = u["update"] if u["chosen"] == "onednn" else u["mkl"]
+            share = runs / max(u["mkl"], u["onednn"])
+            swapped = u["swapped"] if u["chosen"] == "onednn" else 0
+            lines.append(f"| {m['cpu_kind']} | `{u['algo']}` {u['env']} | {u['products']} ({swapped}) | "
+                         f"{u['mflop']:.0f} | {u['mkl']:.0f} | {u['onednn']:.0f} | {u['chosen']} | {runs:.0f} | "
+                         f"{share:.0%} | {'met' if share >= 0.8 else '**not met**'} |")
     return "\n".join(lines + ["", END])
 
 

@@ -93,14 +93,30 @@ def _(b, x, w):
     return x.new_empty(x.shape[0], x.shape[1], w.shape[2])
 
 
+LARGE = 64  # rows and inner dimension from which oneDNN's product pays for its call (about 20 us more than MKL's)
+
+
+def worth_swapping(x: torch.Tensor, w: torch.Tensor) -> bool:
+    """Whether oneDNN runs x @ w (x (E, M, K), w (E, K, N)) faster than MKL, by its shape: measured on
+    an AMD EPYC of family 26 at Table 1's sizes, oneDNN loses where M or K is small (a first layer's
+    11-17 inputs, the products that take a gradient from a 3-17 wide head) and, where N is small, on
+    operands that are not row-major (a transposed operand is copied first); it wins the rest, about
+    1.9x on the 256-wide layers."""
+    _, m, k = x.shape
+    n = w.shape[-1]
+    row_major = x.stride(-1) == 1 and w.stride(-1) == 1
+    return m >= LARGE and k >= LARGE and (n >= LARGE or row_major)
+
+
 class OneDNNProducts(CustomGraphPass):
     """Inductor's post-grad pass: every float32 CPU `bmm`, and every `baddbmm` whose bias is one row
-    a member with beta = alpha = 1 (what `baddbmm` below traces), becomes its oneDNN op. `swapped`
-    keeps each one's operand (shape, stride) pairs, for `bench.products` to time the update's own set."""
+    a member with beta = alpha = 1 (what `baddbmm` below traces), that `worth_swapping` picks becomes
+    its oneDNN op; the rest stay MKL's. `seen` keeps every float32 product's name, operand (shape,
+    stride) pairs and whether it was swapped, for `bench.products` to time the update's own set."""
 
     def __init__(self):
         super().__init__()
-        self.swapped: list[tuple[str, tuple]] = []
+        self.seen: list[tuple[str, tuple, bool]] = []
 
     def __call__(self, graph: torch.fx.Graph) -> None:
         aten = torch.ops.aten
@@ -115,10 +131,14 @@ class OneDNNProducts(CustomGraphPass):
                 continue
             if node.target is aten.baddbmm.default and values[0].shape[1] != 1:
                 continue
+            operands = tuple((tuple(v.shape), v.stride()) for v in values)
+            name = node.target.__name__.split(".")[0]
+            self.seen.append((name, operands, worth_swapping(*values[-2:])))
+            if not self.seen[-1][2]:
+                continue
             with graph.inserting_before(node):
                 new = graph.call_function(swap[node.target], tuple(node.args))
             new.meta = dict(node.meta)
-            self.swapped.append((node.target.__name__.split(".")[0], tuple((tuple(v.shape), v.stride()) for v in values)))
             node.replace_all_uses_with(new)
             graph.erase_node(node)
 

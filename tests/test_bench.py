@@ -5,6 +5,7 @@ from argparse import Namespace
 from pathlib import Path
 
 import pytest
+import torch
 
 from bench.evaluation import measure_eval, replay_seconds
 from bench.report import END, GOALS_END, GOALS_START, START, goals, render, write
@@ -348,24 +349,40 @@ def test_product_rates_are_kept_per_cpu_kind_and_rendered():
 
 def test_the_updates_product_rate_is_rendered_against_the_best_backend():
     from bench import products as bp
-    update = {"algo": "sac-ref", "env": "Hopper-v5", "chosen": "mkl", "products": 29, "mflop": 596.6,
-              "mkl": 80.0, "onednn": 150.0}
+    update = {"algo": "sac-ref", "env": "Hopper-v5", "chosen": "mkl", "products": 29, "swapped": 17,
+              "mflop": 596.6, "mkl": 80.0, "onednn": 150.0, "update": 160.0}
     amd = {"cpu_kind": "AuthenticAMD-26-AVX512", "cpu": "EPYC", "date": "d1", "rates": {},
            "updates": [update, {**update, "env": "Humanoid-v5", "chosen": "onednn"}]}
     text = bp.render([amd])
-    assert "| AuthenticAMD-26-AVX512 | `sac-ref` Hopper-v5 | 29 | 597 | 80 | 150 | mkl | 53% | **not met** |" in text
-    assert "| `sac-ref` Humanoid-v5 | 29 | 597 | 80 | 150 | onednn | 100% | met |" in text
+    # MKL chosen: the update runs at MKL's rate, none swapped
+    assert "| AuthenticAMD-26-AVX512 | `sac-ref` Hopper-v5 | 29 (0) | 597 | 80 | 150 | mkl | 80 | 53% | **not met** |" in text
+    # oneDNN chosen: the update runs its mix, here above either backend alone
+    assert "| `sac-ref` Humanoid-v5 | 29 (17) | 597 | 80 | 150 | onednn | 160 | 107% | met |" in text
 
 
 def test_update_rates_times_the_graphs_products_on_each_backend():
     """Operands of the post-grad graph's shapes and strides, a stride-0 one included (the first
-    layer's expanded input), on both backends."""
+    layer's expanded input), all on each backend and as the pass chose."""
     from bench import products as bp
-    swapped = [("baddbmm", (((2, 1, 64), (64, 64, 1)), ((2, 128, 64), (0, 64, 1)), ((2, 64, 64), (4096, 64, 1)))),
-               ("bmm", (((2, 64, 128), (8192, 1, 64)), ((2, 128, 64), (8192, 64, 1))))]
-    got = bp.update_rates(swapped, rounds=1)
-    assert got["products"] == 2 and got["mflop"] == round((2 * 2 * 128 * 64 * 64 + 2 * 2 * 64 * 128 * 64) / 1e6, 1)
-    assert got["mkl"] > 0 and got["onednn"] > 0
+    seen = [("baddbmm", (((2, 1, 64), (64, 64, 1)), ((2, 128, 64), (0, 64, 1)), ((2, 64, 64), (4096, 64, 1))), True),
+            ("bmm", (((2, 64, 128), (8192, 1, 64)), ((2, 128, 64), (8192, 64, 1))), False)]
+    got = bp.update_rates(seen, rounds=1)
+    assert got["products"] == 2 and got["swapped"] == 1
+    assert got["mflop"] == round((2 * 2 * 128 * 64 * 64 + 2 * 2 * 64 * 128 * 64) / 1e6, 1)
+    assert got["mkl"] > 0 and got["onednn"] > 0 and got["update"] > 0
+
+
+def test_the_pass_swaps_the_products_where_onednn_pays():
+    """A first layer's few inputs, a product with few rows, and a narrow head's gradient on a
+    transposed operand stay MKL's; the 256-wide layers, and a narrow head on row-major operands, go."""
+    from mave.products import worth_swapping
+    t = lambda *shape: torch.empty(shape)  # noqa: E731
+    assert worth_swapping(t(2, 256, 256), t(2, 256, 256))
+    assert worth_swapping(t(1, 256, 256), t(1, 256, 6))  # row-major: the head's forward
+    assert worth_swapping(t(2, 256, 256).transpose(1, 2), t(2, 256, 256))  # x^T g, 256 wide
+    assert not worth_swapping(t(2, 256, 256).transpose(1, 2), t(2, 256, 6))  # x^T g of a narrow head
+    assert not worth_swapping(t(2, 256, 14), t(2, 14, 256))  # the first layer: 14 inputs
+    assert not worth_swapping(t(2, 14, 256), t(2, 256, 256))  # its weight gradient: 14 rows
 
 
 def test_bench_rows_of_two_cpu_kinds_both_stay():

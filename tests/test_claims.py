@@ -94,6 +94,40 @@ def test_claims_table_verdicts(tmp_path):
     assert "| Hopper-v5 | mbpo |" not in text  # unfinished: not summarised
 
 
+def test_each_row_carries_the_verdict_its_test_set(tmp_path):
+    """`verdict kind` is a Verdict set where each test is made, not read back from the words; the
+    page's count and the decided rows come from it."""
+    V = claims_registry.Verdict
+    record(tmp_path)
+    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None)
+    assert all(isinstance(k, V) for k in table["verdict kind"])
+    want = {("1.", "mave-lin - sac"): V.REPRODUCED, ("4.", "td3 - mave-lin"): V.CONTRADICTED,
+            ("1.", "mave-lin - brac"): V.TOO_FEW, ("H.", "mave-lin-slow - mave-lin"): V.NOT_SHOWN,
+            ("3.", "mave-lin"): V.UNDECIDED, ("8.", "mave-lin"): V.NO_LEVEL, ("9.", "mave, sac, mbpo"): V.NO_BENCH}
+    for (claim, arms), kind in want.items():
+        assert find(table, claim, arms)["verdict kind"] is kind, (claim, arms)
+    assert find(table, "3.", "mave-lin", "Walker2d-v5")["verdict kind"] is V.NOT_RUN
+    # the words carry the particulars: the budget, the runs too few
+    assert find(table, "1.", "mave-lin - brac")["verdict"].startswith("undecided: too few runs")
+    decided = table[claims.is_decided(table)]
+    assert set(decided["verdict kind"]) == {V.REPRODUCED, V.CONTRADICTED}
+    counts = (tmp_path / "CLAIMS.md").read_text().split("Verdicts: ")[1].split(".\n")[0]
+    assert f"{(table['verdict kind'] == V.TOO_FEW).sum()} too few runs" in counts
+    assert "verdict kind" not in (tmp_path / "CLAIMS.md").read_text()  # a column of the table, not of the page
+
+
+def test_a_family_row_gives_its_kind_to_the_table():
+    """The primary family's Holm-corrected kind replaces the row's own, as its words do."""
+    V = claims_registry.Verdict
+    table = pd.DataFrame([{"_claim": "1", "_fixed": False, "task": "Hopper-v5", "_arms": ("mave-lin", "sac"),
+                           "verdict": "reproduced", "verdict kind": V.REPRODUCED, "test (fixes the verdict)": "Welch",
+                           "decided by": "", "family": "secondary (exploratory)"}])
+    family = pd.DataFrame([{"task": "Hopper-v5", "MAVE": "mave-lin", "SAC": "sac", "verdict": "undecided at this budget",
+                            "verdict kind": V.UNDECIDED, "p": 0.04, "Holm p": 0.08, "what would decide it": "more runs"}])
+    marked = claims.mark_family(table, family)
+    assert marked.loc[0, "verdict kind"] is V.UNDECIDED and marked.loc[0, "verdict"] == "undecided at this budget"
+
+
 def test_a_task_run_with_a_few_arms_gets_their_rows_alone(tmp_path):
     """Tier 3 runs four arms on a second task: its rows are those of the arms it ran, not a row of
     "too few runs (td3 0)" for every baseline the grid never meant to run there; an arm that ran

@@ -109,9 +109,9 @@ def test_the_compiled_update_takes_torchs_gradients_and_onednns_products(monkeyp
     """Under oneDNN a compiled gradient is torch's formula (traced on torch's products, as the
     eager backend does), and inductor's post-grad pass then runs every product on oneDNN: the
     forward's and both of the backward's."""
-    g = torch.Generator().manual_seed(0)
-    x, w, b = torch.randn(2, 8, 5, generator=g), torch.randn(2, 5, 3, generator=g), torch.randn(2, 1, 3, generator=g)
-    weights = torch.randn(2, 8, 3, generator=g)
+    g = torch.Generator().manual_seed(0)  # shapes `worth_swapping` takes (64 rows, inputs and outputs)
+    x, w, b = torch.randn(2, 64, 64, generator=g), torch.randn(2, 64, 64, generator=g), torch.randn(2, 1, 64, generator=g)
+    weights = torch.randn(2, 64, 64, generator=g)
 
     def loss(w, x):
         return (products.baddbmm(b, x, w).relu() * weights).sum()
@@ -132,12 +132,13 @@ def test_the_compiled_update_takes_torchs_gradients_and_onednns_products(monkeyp
 
 def test_the_pass_leaves_other_products_alone():
     """Only float32 CPU products with one bias row a member are swapped: a float64 bmm and a
-    baddbmm with a full bias stay torch's."""
+    baddbmm with a full bias stay torch's (shapes `worth_swapping` takes, so only these rules keep them);
+    the pass records each float32 product it saw."""
     graph = torch.fx.Graph()
     args = {}
-    for name, shape, dtype in (("x", (2, 4, 3), torch.float64), ("w", (2, 3, 5), torch.float64),
-                               ("bf", (2, 4, 5), torch.float32), ("xf", (2, 4, 3), torch.float32),
-                               ("wf", (2, 3, 5), torch.float32), ("b1", (2, 1, 5), torch.float32)):
+    for name, shape, dtype in (("x", (2, 64, 64), torch.float64), ("w", (2, 64, 64), torch.float64),
+                               ("bf", (2, 64, 64), torch.float32), ("xf", (2, 64, 64), torch.float32),
+                               ("wf", (2, 64, 64), torch.float32), ("b1", (2, 1, 64), torch.float32)):
         args[name] = graph.placeholder(name)
         args[name].meta["val"] = torch.empty(shape, dtype=dtype)
     aten = torch.ops.aten
@@ -145,9 +146,11 @@ def test_the_pass_leaves_other_products_alone():
             graph.call_function(aten.baddbmm.default, (args["bf"], args["xf"], args["wf"]))]
     graph.call_function(aten.baddbmm.default, (args["b1"], args["xf"], args["wf"]))
     graph.output(tuple(graph.nodes)[-1])
-    products.OneDNNProducts()(graph)
+    swap = products.OneDNNProducts()
+    swap(graph)
     targets = [n.target for n in graph.nodes if n.op == "call_function"]
     assert targets == [kept[0].target, kept[1].target, torch.ops.mave.onednn_baddbmm.default]
+    assert [(name, taken) for name, _, taken in swap.seen] == [("baddbmm", True)]
 
 
 def test_unknown_backend_is_refused():

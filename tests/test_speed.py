@@ -159,10 +159,10 @@ COMPILED = {"sac": {}, "td3": {}, "mave": {}, "sac-ref": {"agent": "sac", "polic
             "brac-v": {"agent": "brac", "brac_variant": "value"}}
 
 
-def trained(settings: dict, mode: str, matmul: str = "mkl"):
+def trained(settings: dict, mode: str, matmul: str = "mkl", hidden: int = 32):
     torch.manual_seed(0)
     with products.using(matmul):
-        agent = AGENTS[settings["agent"]](Config(hidden=32, compile=mode, **settings), OBS, ACT)
+        agent = AGENTS[settings["agent"]](Config(hidden=hidden, compile=mode, **settings), OBS, ACT)
         out = train(agent, batches(20))
     if mode == "default":
         assert agent.compiled_iteration is not None
@@ -205,11 +205,12 @@ def test_compiled_update_on_onednn_gives_the_eager_numbers(name, monkeypatch):
     settings = {"agent": name, **COMPILED[name]}
     calls, linear = [], products._linear
     monkeypatch.setattr(products, "_linear", lambda *a: calls.append(1) or linear(*a))
-    compiled = trained(settings, "default", "onednn")
+    # 64 units: batch and width where `worth_swapping` takes oneDNN (the first layers stay MKL's)
+    compiled = trained(settings, "default", "onednn", hidden=64)
     assert calls  # the products ran on oneDNN ...
     torch.compiler.reset()
     calls.clear()
-    assert_same_training(trained(settings, "off"), compiled)
+    assert_same_training(trained(settings, "off", hidden=64), compiled)
     assert not calls  # ... and the MKL run's never did
 
 

@@ -103,9 +103,10 @@ def test_each_row_carries_the_verdict_its_test_set(tmp_path):
     assert all(isinstance(k, V) for k in table["verdict kind"])
     want = {("1.", "mave-lin - sac"): V.REPRODUCED, ("4.", "td3 - mave-lin"): V.CONTRADICTED,
             ("1.", "mave-lin - brac"): V.TOO_FEW, ("H.", "mave-lin-slow - mave-lin"): V.NOT_SHOWN,
-            ("3.", "mave-lin"): V.UNDECIDED, ("8.", "mave-lin"): V.NO_LEVEL, ("9.", "mave, sac, mbpo"): V.NO_BENCH}
+            ("3.", "mave-lin"): V.UNDECIDED, ("8.", "mave-lin"): V.NO_LEVEL}
     for (claim, arms), kind in want.items():
         assert find(table, claim, arms)["verdict kind"] is kind, (claim, arms)
+    assert find(table, "9.", "mave, sac, mbpo", "")["verdict kind"] is V.NO_BENCH
     assert find(table, "3.", "mave-lin", "Walker2d-v5")["verdict kind"] is V.NOT_RUN
     # the words carry the particulars: the budget, the runs too few
     assert find(table, "1.", "mave-lin - brac")["verdict"].startswith("undecided: too few runs")

@@ -63,7 +63,7 @@ def claims_table(runs: pd.DataFrame, bench: dict | None,
         found.append((("mave-offline-mid",), offline_keep(CLAIMS["5"], runs, env, "mave-offline-mid", "sac-offline-mid")))
         for suffix in ("r", "p", "q"):
             found.append(((f"mave-lin-{suffix}", "mave-lin"),
-                          compare(CLAIMS["6"], runs, env, f"mave-lin-{suffix}", "mave-lin", -1,
+                          compare(CLAIMS["6"], runs, env, f"mave-lin-{suffix}", "mave-lin", -1, collapse=True,
                                   b=f"MAVE-{suffix.upper()} (mave-lin-{suffix})")))
         for a, b in (("mave-lin", "sac"), ("mave-lin-squashed", "sac-squashed")):
             found.append(((a, b), q_bias_claim(CLAIMS["7"], runs, env, a, b)))

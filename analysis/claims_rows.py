@@ -22,6 +22,7 @@ def per_run(df: pd.DataFrame) -> pd.DataFrame:
         last = lambda col: run[col].dropna().iloc[-1] if run[col].notna().any() else np.nan  # noqa: E731
         rows.append({"algo": algo, "env": env, "seed": seed,
                      "final_return": finals.loc[(algo, env, seed), "final_return"],
+                     "first_return": run["return_mean"].iloc[0],  # before any learning: an untrained policy's
                      "auc": areas.loc[(algo, env, seed), "auc"],
                      "at_t1": stats.last_fraction_mean(online["return_mean"]),
                      "offline": bool((run["phase"] == "offline").any()),
@@ -104,8 +105,9 @@ def named_interval(name: str, lo: float, hi: float) -> str:
 
 
 def compare(claim: Claim, runs: pd.DataFrame, env: str, first: str, second: str, direction: int,
-            **words) -> dict:
-    """Arm `first` against arm `second` on final return and AUC; the verdict from the final return."""
+            collapse: bool = False, **words) -> dict:
+    """Arm `first` against arm `second` on final return and AUC; the verdict from the final return.
+    `collapse`: where `first` is claimed to be below (an ablation), say so if it never learned."""
     x, y = values(runs, first, env, "final_return"), values(runs, second, env, "final_return")
     budget = budget_words(runs[runs["env"] == env])
     short = too_few(**{first: len(x), second: len(y)})
@@ -116,7 +118,19 @@ def compare(claim: Claim, runs: pd.DataFrame, env: str, first: str, second: str,
     lo, hi = stats.welch_ci(x, y)
     head, result = f"{x.mean():.0f} vs {y.mean():.0f}: ", verdict(claim, direction, lo, hi)
     return row(claim, env, f"{first} - {second}", f"{len(x)} / {len(y)}", budget, head + fmt(*final), fmt(*auc),
-               result, decided_by(claim, result), named_interval("Welch", lo, hi), **words)
+               result, decided_by(claim, result), named_interval("Welch", lo, hi),
+               said=collapsed_words(runs, env, first, x, result) if collapse else None, **words)
+
+
+def collapsed_words(runs: pd.DataFrame, env: str, algo: str, finals: np.ndarray, result: Verdict) -> str | None:
+    """The verdict's words where arm `algo` never learned: every run's final return at or below the
+    task's untrained level, the highest first evaluation of any run on it in the record. A row
+    decided by such an arm shows a collapse, not the effect its claim names."""
+    untrained = runs.loc[runs["env"] == env, "first_return"].max()
+    if not (finals <= untrained).all():
+        return None
+    return (f"{result} ({algo} never learned: every run ends at or below the untrained level of {untrained:.0f}, "
+            "the task's highest first evaluation; a collapse, not the claimed effect)")
 
 
 def mad(x: np.ndarray) -> float:

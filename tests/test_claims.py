@@ -117,6 +117,23 @@ def test_each_row_carries_the_verdict_its_test_set(tmp_path):
     assert "verdict kind" not in (tmp_path / "CLAIMS.md").read_text()  # a column of the table, not of the page
 
 
+def test_an_ablation_that_never_learned_is_called_a_collapse(tmp_path):
+    """Claim 6 (an ablated MAVE below MAVE) decided by an arm whose every run ends at or below the
+    task's highest first evaluation, an untrained policy's, says the arm collapsed; one that learned
+    and ends below MAVE does not."""
+    for seed in range(3):
+        rising = [20.0 + seed] + [400.0 + 10 * seed] * 9
+        write_run(tmp_path, "mave-lin", "Hopper-v5", seed, STEPS, rising, profile="evidence")
+        write_run(tmp_path, "mave-lin-q", "Hopper-v5", seed, STEPS, [21.0 - seed] + [15.0 + seed] * 9, profile="evidence")
+        write_run(tmp_path, "mave-lin-r", "Hopper-v5", seed, STEPS, [19.0] + [200.0 + seed] * 9, profile="evidence")
+    table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None)
+    q, r = find(table, "6.", "mave-lin-q - mave-lin"), find(table, "6.", "mave-lin-r - mave-lin")
+    assert q["verdict kind"] is r["verdict kind"] is claims_registry.Verdict.REPRODUCED
+    assert q["verdict"] == ("reproduced at 10k steps (mave-lin-q never learned: every run ends at or below the untrained "
+                            "level of 22, the task's highest first evaluation; a collapse, not the claimed effect)")
+    assert r["verdict"] == "reproduced at 10k steps"
+
+
 def test_a_family_row_gives_its_kind_to_the_table():
     """The primary family's Holm-corrected kind replaces the row's own, as its words do."""
     V = claims_registry.Verdict

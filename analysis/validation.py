@@ -20,7 +20,6 @@ A verdict that judges, read before both arms have the grid's planned runs, ends 
 from __future__ import annotations
 
 import argparse
-import platform
 from pathlib import Path
 
 import numpy as np

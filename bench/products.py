@@ -83,7 +83,7 @@ def update_rates(seen: list[tuple[str, tuple, bool]], rounds: int = 10) -> dict[
         return time.perf_counter() - start
     for name in ops:  # oneDNN builds its kernels at the first call of a shape
         timed(name)
-    best = {name: min(timed(name) for _ in range(3)) for name in ops}
+    best = {name: float("inf") for name in ops}
     for _ in range(rounds):  # the backends taking turns, so a change in the machine's load falls on both
         for name in ops:
             best[name] = min(best[name], timed(name))

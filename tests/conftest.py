@@ -15,3 +15,13 @@ def products_on_mkl():
     if "mave.products" in sys.modules:
         sys.modules["mave.products"].use("mkl")
     yield
+
+
+@pytest.fixture
+def onednn_calls(monkeypatch) -> list:
+    """oneDNN's product calls from here on, one entry each (a compiled graph's oneDNN ops call
+    mave.products._linear at run time, so counting there sees the compiled update's too)."""
+    from mave import products
+    calls, linear = [], products._linear
+    monkeypatch.setattr(products, "_linear", lambda *a: calls.append(1) or linear(*a))
+    return calls

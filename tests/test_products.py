@@ -98,14 +98,7 @@ def test_a_compiled_run_may_take_onednn(tmp_path, monkeypatch):
     assert build_config("sac", "Hopper-v5", 0, "paper", overrides={"matmul": "onednn"}).matmul == "onednn"
 
 
-def counted_linear(monkeypatch) -> list:
-    """oneDNN's calls from here on, one entry each (the compiled graph's ops call `_linear` at run time)."""
-    calls, linear = [], products._linear
-    monkeypatch.setattr(products, "_linear", lambda *a: calls.append(1) or linear(*a))
-    return calls
-
-
-def test_the_compiled_update_takes_torchs_gradients_and_onednns_products(monkeypatch):
+def test_the_compiled_update_takes_torchs_gradients_and_onednns_products(onednn_calls):
     """Under oneDNN a compiled gradient is torch's formula (traced on torch's products, as the
     eager backend does), and inductor's post-grad pass then runs every product on oneDNN: the
     forward's and both of the backward's."""
@@ -118,7 +111,7 @@ def test_the_compiled_update_takes_torchs_gradients_and_onednns_products(monkeyp
     want = torch.func.grad(loss, argnums=(0, 1))(w, x)
     for compiler in ("eager", "inductor"):  # eager: Dynamo's trace alone, no pass
         with products.using("onednn"):
-            calls = counted_linear(monkeypatch)
+            onednn_calls.clear()
             torch.compiler.reset()
             options = products.compile_options() if compiler == "inductor" else None
             got = torch.compile(torch.func.grad(loss, argnums=(0, 1)), fullgraph=True, backend=compiler,
@@ -126,7 +119,7 @@ def test_the_compiled_update_takes_torchs_gradients_and_onednns_products(monkeyp
         for m, d in zip(want, got):
             torch.testing.assert_close(d, m, rtol=1e-5, atol=1e-5)
         # two members: the forward, grad_x and grad_w, each a oneDNN linear per member
-        assert len(calls) == (6 if compiler == "inductor" else 0)
+        assert len(onednn_calls) == (6 if compiler == "inductor" else 0)
     assert products.compile_options() == {}  # MKL: no pass
 
 

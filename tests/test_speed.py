@@ -198,13 +198,12 @@ def test_compiled_update_gives_the_eager_numbers(name):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["sac", "mave"])
-def test_compiled_update_on_onednn_gives_the_eager_numbers(name, monkeypatch):
+def test_compiled_update_on_onednn_gives_the_eager_numbers(name, onednn_calls):
     """The compiled update with its products on oneDNN (inductor's post-grad pass, mave/products.py)
     against eager on MKL: the same losses and parameters within float32 rounding, every product of
     the update on oneDNN."""
     settings = {"agent": name, **COMPILED[name]}
-    calls, linear = [], products._linear
-    monkeypatch.setattr(products, "_linear", lambda *a: calls.append(1) or linear(*a))
+    calls = onednn_calls
     # 64 units: batch and width where `worth_swapping` takes oneDNN (the first layers stay MKL's)
     compiled = trained(settings, "default", "onednn", hidden=64)
     assert calls  # the products ran on oneDNN ...

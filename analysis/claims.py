@@ -24,10 +24,10 @@ import numpy as np
 import pandas as pd
 
 from . import forces, stats
-from .claims_families import (FAMILIES, FAMILY_LABELS, elsewhere, families, is_decided, mark_family, planned_row,
-                              primary_family, read_plan, shown_family, with_budget)
-from .claims_registry import BASELINES, CLAIMS, GRID, MIN_RUNS_VERDICT, PAPER_NUMBERS, PROBES, PROFILE, REPS
-from .claims_rows import compare, cost_claim, level, model_claim, offline_keep, per_run, q_bias_claim, spread
+from .claims_families import is_decided, mark_family, primary_family, shown_family, with_budget
+from .claims_plan import FAMILIES, elsewhere, families, read_plan, standing_rows, task_rows
+from .claims_registry import CLAIMS, GRID, MIN_RUNS_VERDICT, PROFILE, REPS
+from .claims_rows import per_run
 from .claims_runs import PLATEAU_WORDS, arm_summary, commits_words, run_table
 from .load import complete_runs, load_runs, versions_words
 from .pages import markdown, put_marked, update_marked, write_atomic
@@ -38,62 +38,24 @@ BEGIN, END = "<!-- claims:begin -->", "<!-- claims:end -->"
 ANSWER_BEGIN, ANSWER_END = "<!-- answer:begin -->", "<!-- answer:end -->"
 RUNS_BEGIN, RUNS_END = "<!-- runs:begin -->", "<!-- runs:end -->"
 
-def claims_table(runs: pd.DataFrame, bench: dict | None,
-                 ran: set[tuple[str, str]] | None = None, plan: dict | None = None,
+def claims_table(runs: pd.DataFrame, bench: dict | None, ran: set[tuple[str, str]] | None, plan: dict,
                  other: dict | None = None) -> pd.DataFrame:
-    """Every claim on every task with runs; `runs` is per_run of the complete runs. With `ran`, the
-    (algo, env) pairs with a run in the record, complete or not, a row appears only on a task where
-    each of its arms ran: a task the grid runs with a few arms gets their rows alone. With `plan`
-    (`read_plan`), the primary family's rows take its Holm-corrected verdicts, the secondary tests
-    fixed before their runs are added, and each row says which family it is in."""
-    rows = []
+    """One row a comparison the grid declares (`plan`, read_plan), on every task with complete runs
+    where each of its arms ran (`ran`: the (algo, env) pairs with a run in the record, complete or
+    not); the paper's numbers and the cost once each. The primary families' rows take their
+    Holm-corrected verdicts; every row says which family it is in. `runs` is per_run of the
+    complete runs; `other`, of another profile's that a comparison names."""
     tasks = sorted(runs["env"].unique()) if not runs.empty else []
-    for env in tasks:
-        found = []  # (the row's arms, the row)
-        for b in BASELINES:
-            found.append((("mave-lin", b), compare(CLAIMS["1"], runs, env, "mave-lin", b, +1, b=b)))
-            if b == "sac":  # the primary family's second policy
-                found.append((("mave-lin-squashed", "sac-squashed"),
-                              compare(CLAIMS["1"], runs, env, "mave-lin-squashed", "sac-squashed", +1, b="sac-squashed")))
-            found.append((("mave", b), compare(CLAIMS["1"], runs, env, "mave", b, +1, b=b)))
-        for b in BASELINES:
-            found.append((("mave-lin", b), spread(CLAIMS["2"], runs, env, "mave-lin", b)))
-        for b in ("mave-lin", "mave", "sac", "brac", "mbpo"):
-            found.append((("td3", b), compare(CLAIMS["4"], runs, env, "td3", b, -1, b=b)))
-        found.append((("mave-offline-mid",), offline_keep(CLAIMS["5"], runs, env, "mave-offline-mid", "sac-offline-mid")))
-        for suffix in ("r", "p", "q"):
-            found.append(((f"mave-lin-{suffix}", "mave-lin"),
-                          compare(CLAIMS["6"], runs, env, f"mave-lin-{suffix}", "mave-lin", -1, collapse=True,
-                                  b=f"MAVE-{suffix.upper()} (mave-lin-{suffix})")))
-        for a, b in (("mave-lin", "sac"), ("mave-lin-squashed", "sac-squashed")):
-            found.append(((a, b), q_bias_claim(CLAIMS["7"], runs, env, a, b)))
-        found.append((("mave-lin",), model_claim(CLAIMS["8"], runs, env, "mave-lin")))
-        for probe, words in PROBES.items():
-            found.append(((probe, "mave-lin"), compare(CLAIMS["H"], runs, env, probe, "mave-lin", +1, b=words)))
-        for arm, base in (("sac-noise-var", "sac"), ("mave-lin-noise-var", "mave-lin")):
-            found.append(((arm, base), compare(CLAIMS["N"], runs, env, arm, base, +1, b=base)))
-        for planned in (plan or {}).get("secondary", []):
-            if planned["task"] == env:
-                a, b = planned["arms"]
-                if elsewhere(planned) and planned["profile"] not in (other or {}):
-                    continue  # no run of that profile in the record yet
-                found.append(((() if elsewhere(planned) else (a, b)),
-                              planned_row(CLAIMS[str(planned["claim"])], runs, planned, other)))
-        rows += [{**r, "_arms": arms} for arms, r in found if ran is None or all((a, env) in ran for a in arms)]
-    for env, target in PAPER_NUMBERS.items():
-        rows.append(level(CLAIMS["3"], runs, env, "mave-lin", target))
-    rows.append(level(CLAIMS["5b"], runs, "Hopper-v5", "mave-offline-mid", 3500))
-    rows += cost_claim(CLAIMS["9"], bench)
+    rows = [r for env in tasks for r in task_rows(plan, runs, env, ran, other)] + standing_rows(plan, runs, bench)
     order = {n: i for i, n in enumerate(CLAIMS)}
     table = pd.DataFrame(rows)
     if table.empty:
         return table
-    table["_order"] = table["claim"].str.split(".").str[0].map(order)
+    table["_order"] = table["_claim"].map(order)
     table = table.sort_values("_order", kind="stable").drop(columns="_order").reset_index(drop=True)
-    if plan:
-        table.insert(0, "family", "secondary (exploratory)")
+    table.insert(0, "family", "secondary (exploratory)")
     for key in families(plan):
-        table = mark_family(table, primary_family(runs, plan, key), FAMILY_LABELS[key])
+        table = mark_family(table, primary_family(runs, plan, key), key)
     table["verdict"] = [with_budget(v, b) for v, b in zip(table["verdict"], table["budget"])]
     return table.drop(columns=[c for c in table if c.startswith("_")])
 
@@ -150,7 +112,7 @@ def record(results: Path, bench_path: Path | None, plan: dict) -> dict:
     runs = per_run(done)  # once: the claims, the arm summary and the bound table share it
     other = {}  # the runs of another profile that a planned comparison names (evidence-300k)
     other_done = {}
-    for planned in plan.get("secondary", []):
+    for planned in plan.get("secondary", []) + plan.get("exploratory", []):
         name = planned.get("profile", PROFILE)
         if elsewhere(planned) and name not in other and (Path(results) / name).is_dir():
             other_done[name] = complete_runs(load_runs(results, name, strict=True))

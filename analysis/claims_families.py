@@ -1,66 +1,16 @@
-"""The comparisons fixed before their runs: the grid file's primary families (Holm's correction) and
-planned secondary rows, and how a verdict is worded with its budget and family."""
+"""The primary families fixed before their runs (Holm's correction), their rows on the page, and how a
+verdict is worded with its budget."""
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 
-from sweeps.seeds import parse_seeds, planned_runs  # the grid file's spelling of seeds (torch-free)
+from sweeps.seeds import parse_seeds  # the grid file's spelling of seeds (torch-free)
 
 from . import stats
-from .claims_registry import DECIDED, Claim, GRID, MIN_RUNS_VERDICT, POLICIES, PROFILE, Verdict
-from .claims_rows import budget_words, compare, too_few, values
-
-
-def read_plan(path: Path = GRID) -> dict:
-    """The comparisons the evidence grid named before their runs: the primary families (`primary`,
-    `primary_2`: each one level, Holm over its own comparisons) and `secondary` (each with its own
-    seeds where it names them)."""
-    grid = yaml.safe_load(Path(path).read_text()) or {}
-    return {"primary": grid.get("primary") or {"level": 0.05, "comparisons": []},
-            **{key: grid[key] for key in FAMILIES[1:] if grid.get(key)},
-            "secondary": grid.get("secondary") or [], "planned": planned_runs(grid)}
-
-
-# the primary families, each Holm-corrected on its own: the grid's keys and the label of their rows
-FAMILIES = ("primary", "primary_2")
-FAMILY_LABELS = {"primary": "primary", "primary_2": "primary 2"}
-
-
-def families(plan: dict | None) -> list[str]:
-    """The keys of `plan`'s primary families that name comparisons, in the grid's order."""
-    return [key for key in FAMILIES if ((plan or {}).get(key) or {}).get("comparisons")]
-
-
-FIXED = " (fixed before its runs)"  # a planned secondary row's words; its `_fixed` key keeps it out of the primary family
-
-
-def elsewhere(planned: dict) -> bool:
-    """Whether a planned comparison names another profile's runs than the record's own."""
-    return planned.get("profile", PROFILE) != PROFILE
-
-
-def planned_row(claim: Claim, runs: pd.DataFrame, planned: dict, other: dict | None = None) -> dict:
-    """A secondary comparison fixed before its runs, on the seeds it names (a lead is tested on runs
-    that did not suggest it), and on another profile's runs where it names one (`other`: profile ->
-    per_run of its complete runs)."""
-    (a, b), env = planned["arms"], planned["task"]
-    if elsewhere(planned):
-        runs = (other or {}).get(planned["profile"], runs.iloc[0:0])
-    if planned.get("seeds"):
-        keep = ~runs["algo"].isin((a, b))
-        for arm, seeds in zip((a, b), planned["seeds"]):
-            keep |= (runs["algo"] == arm) & runs["seed"].isin(parse_seeds(str(seeds)))
-        runs = runs[keep]
-    out = compare(claim, runs, env, a, b, +1, b=b)
-    if planned.get("seeds"):
-        out["arms (complete runs)"] += f", seeds {planned['seeds'][0]} / {planned['seeds'][1]}"
-    out["claim"] += FIXED + (f", profile {planned['profile']}" if elsewhere(planned) else "")
-    out["_fixed"] = True
-    return out
+from .claims_plan import FAMILY_LABELS
+from .claims_registry import DECIDED, MIN_RUNS_VERDICT, POLICIES, Verdict
+from .claims_rows import budget_words, too_few, values
 
 
 def primary_family(runs: pd.DataFrame, plan: dict | None, key: str = "primary") -> pd.DataFrame:
@@ -136,13 +86,13 @@ def confirmatory_words(runs: pd.DataFrame, comparison: dict, seeds: str) -> str:
     return f"{head}: {x.mean() - y.mean():,.0f}, Welch [{lo:.0f}, {hi:.0f}], p {stats.welch_p(x, y):.3g}"
 
 
-def mark_family(table: pd.DataFrame, family: pd.DataFrame, label: str = "primary") -> pd.DataFrame:
-    """The rows of one primary family take its label and its Holm-corrected verdicts. Rows are
-    matched by their keys (claims_table's `_claim`, `_arms`, `_fixed`), never by their words."""
+def mark_family(table: pd.DataFrame, family: pd.DataFrame, key: str = "primary") -> pd.DataFrame:
+    """The rows of the primary family `key` take its label and its Holm-corrected verdicts. Rows are
+    matched by their keys (claims_plan's `_family`, `_arms`), never by their words."""
     table = table.copy()
-    primary = f"{label} (Holm, {len(family)} tests)"
+    primary = f"{FAMILY_LABELS[key]} (Holm, {len(family)} tests)"
     for _, f in family.iterrows():
-        hit = ((table["_claim"] == "1") & ~table["_fixed"] & (table["task"] == f["task"])
+        hit = ((table["_family"] == key) & (table["task"] == f["task"])
                & table["_arms"].map(lambda arms: arms == (f["MAVE"], f["SAC"])))
         table.loc[hit, "family"] = primary
         table.loc[hit, "verdict"] = f["verdict"]

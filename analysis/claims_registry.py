@@ -1,5 +1,6 @@
-"""The paper's claims as docs/CLAIMS.md tests them: each claim's words, where the paper makes it, and
-whether it is about late training; the arms and levels the rows name."""
+"""The paper's claims as docs/CLAIMS.md tests them: each claim's words, where the paper makes it, whether
+it is about late training, and the test that decides it. Which arms each row compares is data: the
+grid file's comparisons (sweeps/grids/evidence.yaml, analysis/claims_plan.py)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -12,7 +13,6 @@ GRID = Path(__file__).resolve().parent.parent / "sweeps" / "grids" / "evidence.y
 MIN_RUNS_VERDICT = 3  # per arm
 REPS = 20_000
 PAPER_BUDGET = "1M-3M steps, as the paper's curves"
-BASELINES = ["sac", "td3", "brac", "mbpo"]
 OFFLINE_TOLERANCE = 0.1  # "keeps its T1 performance": the off-line change within -10% of the return at T1
 
 
@@ -43,30 +43,33 @@ class Claim:
     text: str
     where: str
     late: bool  # about late training: an interval covering 0 is "undecided at this budget"
+    # the test that decides it (claims_plan.TESTS): compare (two arms' final returns), spread, level
+    # (a number the paper gives), offline (the paired change after T1), q_bias, model, cost (make bench)
+    test: str = "compare"
+    direction: int = +1  # the sign the claim gives the first arm minus the second
+    ablation: bool = False  # the first arm is claimed below: a row says so where it never learned
     # a question with no direction (what a reading changes): the verdicts for above 0, below 0, neither
     outcomes: tuple[Verdict, Verdict, Verdict] | None = None
 
 
 CLAIMS = {
     "1": Claim("1", "MAVE's return is above {b}'s late in training", "Figure 2, Section 6.1", True),
-    "2": Claim("2", "MAVE's seed-to-seed spread is smaller than {b}'s late in training", "Section 6.1", True),
-    "3": Claim("3", "MAVE reaches {n} on {task}", "Figure 2, Section 6.1", True),
-    "4": Claim("4", "TD3 is the worst: below {b}", "Section 6.1", True),
-    "5": Claim("5", "MAVE-P keeps its T1 performance off-line", "Figure 2, Appendix H", True),
-    "5b": Claim("5b", "MAVE-P reaches 3,500 off-line on Hopper", "Appendix H", True),
-    "6": Claim("6", "{b} is below MAVE", "Figure 4, Appendix I", True),
+    "2": Claim("2", "MAVE's seed-to-seed spread is smaller than {b}'s late in training", "Section 6.1", True,
+               "spread", -1),
+    "3": Claim("3", "MAVE reaches {n} on {task}", "Figure 2, Section 6.1", True, "level"),
+    "4": Claim("4", "TD3 is the worst: below {b}", "Section 6.1", True, direction=-1),
+    "5": Claim("5", "MAVE-P keeps its T1 performance off-line", "Figure 2, Appendix H", True, "offline"),
+    "5b": Claim("5b", "MAVE-P reaches 3,500 off-line on Hopper", "Appendix H", True, "level"),
+    "6": Claim("6", "{b} is below MAVE", "Figure 4, Appendix I", True, direction=-1, ablation=True),
     "7": Claim("7", "the model-based target avoids overestimation: MAVE's Q overestimates less than SAC's",
-               "abstract, Theorem 2", False),
+               "abstract, Theorem 2", False, "q_bias", -1),
     "8": Claim("8", "the learned models are accurate where the target queries them",
-               "Theorem 2 (delta, xi)", False),
-    "9": Claim("9", "the model term costs tiny computation next to MBPO's rollouts", "Section 4.3", False),
+               "Theorem 2 (delta, xi)", False, "model"),
+    "9": Claim("9", "the model term costs tiny computation next to MBPO's rollouts", "Section 4.3", False, "cost"),
     "H": Claim("H", "MAVE's plateau at k = 1 goes away with {b}", "the harness's own finding", False),
     "N": Claim("N", "the exploration noise read as a variance (std 0.447) moves {b}", "Section 6, Table 1", False,
-               (Verdict.RAISES, Verdict.LOWERS, Verdict.NOT_MOVED)),
+               outcomes=(Verdict.RAISES, Verdict.LOWERS, Verdict.NOT_MOVED)),
 }
 POLICIES = {"sac": "the paper's clipped Normal", "sac-squashed": "the squashed policy"}
-PAPER_NUMBERS = {"Hopper-v5": 3700, "Walker2d-v5": 5000, "Humanoid-v5": 6200}
-PROBES = {"mave-lin-squashed": "the squashed policy", "mave-lin-slow": "a slow k (T1 = T)",
-          "mave-lin-abar-noise": "noise 0.2 on a_bar"}
 
 

@@ -93,7 +93,7 @@ def row(claim: Claim, env: str, arms: str, seeds: str, budget: str, final: str, 
         decides: str, test: str = "", said: str | None = None, **words) -> dict:
     """One comparison: its verdict's kind as its test decided it (`verdict kind`), and its words
     (`said`, the kind's own where it has no particulars)."""
-    return {"_claim": claim.number, "_fixed": False, "claim": f"{claim.number}. {claim.text.format(**words)}",
+    return {"_claim": claim.number, "claim": f"{claim.number}. {claim.text.format(**words)}",
             "where": claim.where, "task": env,
             "arms (complete runs)": f"{arms} ({seeds})", "budget": budget, "final return": final,
             "AUC": auc, "test (fixes the verdict)": test, "verdict": said or str(kind), "decided by": decides,
@@ -104,10 +104,10 @@ def named_interval(name: str, lo: float, hi: float) -> str:
     return f"{name} [{lo:.0f}, {hi:.0f}]" if max(abs(lo), abs(hi)) >= 10 else f"{name} [{lo:.3g}, {hi:.3g}]"
 
 
-def compare(claim: Claim, runs: pd.DataFrame, env: str, first: str, second: str, direction: int,
-            collapse: bool = False, **words) -> dict:
-    """Arm `first` against arm `second` on final return and AUC; the verdict from the final return.
-    `collapse`: where `first` is claimed to be below (an ablation), say so if it never learned."""
+def compare(claim: Claim, runs: pd.DataFrame, env: str, first: str, second: str, **words) -> dict:
+    """Arm `first` against arm `second` on final return and AUC; the verdict from the final return, on
+    the side the claim gives (`claim.direction`). Where `first` is an ablation claimed below, the
+    row says so if it never learned."""
     x, y = values(runs, first, env, "final_return"), values(runs, second, env, "final_return")
     budget = budget_words(runs[runs["env"] == env])
     short = too_few(**{first: len(x), second: len(y)})
@@ -116,10 +116,10 @@ def compare(claim: Claim, runs: pd.DataFrame, env: str, first: str, second: str,
                    decided_by(claim, Verdict.TOO_FEW), said=short, **words)
     final, auc = interval(x, y), interval(values(runs, first, env, "auc"), values(runs, second, env, "auc"))
     lo, hi = stats.welch_ci(x, y)
-    head, result = f"{x.mean():.0f} vs {y.mean():.0f}: ", verdict(claim, direction, lo, hi)
+    head, result = f"{x.mean():.0f} vs {y.mean():.0f}: ", verdict(claim, claim.direction, lo, hi)
     return row(claim, env, f"{first} - {second}", f"{len(x)} / {len(y)}", budget, head + fmt(*final), fmt(*auc),
                result, decided_by(claim, result), named_interval("Welch", lo, hi),
-               said=collapsed_words(runs, env, first, x, result) if collapse else None, **words)
+               said=collapsed_words(runs, env, first, x, result) if claim.ablation else None, **words)
 
 
 def collapsed_words(runs: pd.DataFrame, env: str, algo: str, finals: np.ndarray, result: Verdict) -> str | None:
@@ -151,7 +151,7 @@ def spread(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> dict:
                           - np.abs(s[1] - np.median(s[1], -1, keepdims=True)).mean(-1))
     final = interval(x, y, mad_diff)
     lo, hi = stats.spread_ci(x, y)
-    result = verdict(claim, -1, lo, hi)
+    result = verdict(claim, claim.direction, lo, hi)
     return row(claim, env, f"spread {a} - {b}", f"{len(x)} / {len(y)}", budget,
                f"mean |deviation from the median| {mad(x):.0f} vs {mad(y):.0f} (sd {x.std(ddof=1):.0f} vs "
                f"{y.std(ddof=1):.0f}): " + fmt(*final), "",

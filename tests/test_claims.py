@@ -6,8 +6,9 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import yaml
 
-from analysis import claims, claims_registry, claims_runs
+from analysis import claims, claims_plan, claims_registry, claims_runs
 from synthetic import write_run
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -137,7 +138,7 @@ def test_an_ablation_that_never_learned_is_called_a_collapse(tmp_path):
 def test_a_family_row_gives_its_kind_to_the_table():
     """The primary family's Holm-corrected kind replaces the row's own, as its words do."""
     V = claims_registry.Verdict
-    table = pd.DataFrame([{"_claim": "1", "_fixed": False, "task": "Hopper-v5", "_arms": ("mave-lin", "sac"),
+    table = pd.DataFrame([{"_claim": "1", "_family": "primary", "task": "Hopper-v5", "_arms": ("mave-lin", "sac"),
                            "verdict": "reproduced", "verdict kind": V.REPRODUCED, "test (fixes the verdict)": "Welch",
                            "decided by": "", "family": "secondary (exploratory)"}])
     family = pd.DataFrame([{"task": "Hopper-v5", "MAVE": "mave-lin", "SAC": "sac", "verdict": "undecided at this budget",
@@ -241,7 +242,8 @@ def test_the_primary_family_is_holm_corrected_and_answers_first(tmp_path):
     plan = {"primary": {"level": 0.05, "comparisons": [
         {"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin", "sac"]},
         {"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin-squashed", "sac-squashed"]},
-        {"claim": "1", "task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"]}]}, "secondary": []}
+        {"claim": "1", "task": "HalfCheetah-v5", "arms": ["mave-lin", "sac"]}]}, "secondary": [],
+        "exploratory": claims.read_plan()["exploratory"]}  # the grid's other rows
     from analysis import stats
     p = stats.welch_p(np.array(near) + 120.0, np.array(near))
     assert 0.025 < p < 0.05  # decided alone, not after the correction
@@ -329,9 +331,47 @@ def test_a_planned_secondary_test_uses_only_its_seeds(tmp_path):
         write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [1000.0 - seed] * 10, profile="evidence")
     planned = {"claim": "1", "task": "Hopper-v5", "arms": ["mave-lin-slow", "sac"], "seeds": ["3-9", "5-9"]}
     runs = claims.per_run(claims.complete_runs(claims.load_runs(tmp_path, "evidence")))
-    out = claims.planned_row(claims.CLAIMS["1"], runs, planned)
+    out = claims_plan.comparison_row(planned, "secondary", runs, "Hopper-v5")
+    assert out["claim"].endswith(claims_plan.FIXED)
     assert out["arms (complete runs)"] == "mave-lin-slow - sac (7 / 5), seeds 3-9 / 5-9"
     assert out["final return"].startswith("1006 vs 993")  # seeds 3-9: 1006 on average; sac's 5-9: 993
+
+
+def test_the_pages_rows_are_the_comparisons_the_grid_declares(tmp_path):
+    """No comparison lives in code: without declared comparisons the table is empty, one declared
+    comparison (even one no loop knew: mbpo against td3, on one task) is one row, and a level on a
+    task without runs still stands as "not run"."""
+    record(tmp_path)
+    runs = claims.per_run(claims.complete_runs(claims.load_runs(tmp_path, "evidence")))
+    ran = {(a, "Hopper-v5") for a in runs["algo"]}
+    assert claims.claims_table(runs, None, ran, {"secondary": [], "exploratory": []}).empty
+    plan = {"exploratory": [{"claim": "1", "arms": ["td3", "sac"], "says": "SAC (sac)"},
+                            {"claim": "3", "task": "Walker2d-v5", "arms": ["mave-lin"], "target": 5000}]}
+    table = claims.claims_table(runs, None, ran, plan)
+    assert table["arms (complete runs)"].tolist() == ["td3 - sac (3 / 3)", "mave-lin (0)"]
+    assert table["claim"].tolist() == ["1. MAVE's return is above SAC (sac)'s late in training", "3. MAVE reaches 5,000 on Walker2d-v5"]
+    assert table["verdict"].tolist() == ["reproduced at 10k steps", "undecided: not run"]
+    assert set(table["family"]) == {"secondary (exploratory)"}
+    # the committed grid declares rows of every claim the registry knows (every arm taken to have run)
+    full = claims.claims_table(runs, None, None, claims.read_plan())
+    assert set(full["claim"].str.split(".").str[0]) == set(claims_registry.CLAIMS)
+
+
+def test_a_comparison_the_registry_cannot_make_is_refused_in_one_line(tmp_path):
+    """An unknown claim or arm, or a level without its number, is named when the grid is read."""
+    grid = yaml.safe_load(claims_registry.GRID.read_text())
+    for bad, words in (({"claim": "11", "arms": ["mave-lin", "sac"]}, "claim '11'"),
+                       ({"claim": "1", "arms": ["mave-lin", "sacc"]}, "arm 'sacc'"),
+                       ({"claim": "3", "task": "Hopper-v5", "arms": ["mave-lin"]}, "needs 'target'"),
+                       ({"claim": "1", "task": "Hopper-v6", "arms": ["mave-lin", "sac"]}, "task 'Hopper-v6'")):
+        path = tmp_path / "grid.yaml"
+        path.write_text(yaml.safe_dump({**grid, "exploratory": [bad]}))
+        try:
+            claims.read_plan(path)
+        except ValueError as err:
+            assert words in str(err) and "\n" not in str(err), err
+        else:
+            raise AssertionError(f"accepted {bad}")
 
 
 def test_plateau_is_the_longest_span_without_a_ten_percent_rise():

@@ -106,3 +106,43 @@ secondary:
   - {claim: "1", task: HalfCheetah-v5, arms: [mave-lin-squashed-noise-var, sac-squashed-noise-var]}
   - {claim: "N", task: HalfCheetah-v5, arms: [sac-squashed-noise-var, sac-squashed]}
   - {claim: "N", task: HalfCheetah-v5, arms: [mave-lin-squashed-noise-var, mave-lin-squashed]}
+# Every other row of docs/CLAIMS.md: exploratory, one comparison a line (its claim's test is the claim's
+# own, analysis/claims_registry.py). A comparison without `task` is made on every task where each of its
+# arms has a run; `says` is how its claim names the second arm (by default, the arm); `control` is an arm
+# shown beside the first, not tested; `target`, a number the paper gives. Rows appear in this order
+# within a claim and task, after the families' rows.
+exploratory:
+  - {claim: "1", arms: [mave, sac]}
+  - {claim: "1", arms: [mave-lin, td3]}
+  - {claim: "1", arms: [mave, td3]}
+  - {claim: "1", arms: [mave-lin, brac]}
+  - {claim: "1", arms: [mave, brac]}
+  - {claim: "1", arms: [mave-lin, mbpo]}
+  - {claim: "1", arms: [mave, mbpo]}
+  - {claim: "2", arms: [mave-lin, sac]}
+  - {claim: "2", arms: [mave-lin, td3]}
+  - {claim: "2", arms: [mave-lin, brac]}
+  - {claim: "2", arms: [mave-lin, mbpo]}
+  - {claim: "4", arms: [td3, mave-lin]}
+  - {claim: "4", arms: [td3, mave]}
+  - {claim: "4", arms: [td3, sac]}
+  - {claim: "4", arms: [td3, brac]}
+  - {claim: "4", arms: [td3, mbpo]}
+  - {claim: "5", arms: [mave-offline-mid], control: sac-offline-mid}
+  - {claim: "6", arms: [mave-lin-r, mave-lin], says: MAVE-R (mave-lin-r)}
+  - {claim: "6", arms: [mave-lin-p, mave-lin], says: MAVE-P (mave-lin-p)}
+  - {claim: "6", arms: [mave-lin-q, mave-lin], says: MAVE-Q (mave-lin-q)}
+  - {claim: "7", arms: [mave-lin, sac]}
+  - {claim: "7", arms: [mave-lin-squashed, sac-squashed]}
+  - {claim: "8", arms: [mave-lin]}
+  - {claim: "H", arms: [mave-lin-squashed, mave-lin], says: the squashed policy}
+  - {claim: "H", arms: [mave-lin-slow, mave-lin], says: a slow k (T1 = T)}
+  - {claim: "H", arms: [mave-lin-abar-noise, mave-lin], says: noise 0.2 on a_bar}
+  - {claim: "N", arms: [sac-noise-var, sac]}
+  - {claim: "N", arms: [mave-lin-noise-var, mave-lin]}
+  # the paper's numbers at its budget (Figure 2, Appendix H) and the cost (make bench): a row each, run or not
+  - {claim: "3", task: Hopper-v5, arms: [mave-lin], target: 3700}
+  - {claim: "3", task: Walker2d-v5, arms: [mave-lin], target: 5000}
+  - {claim: "3", task: Humanoid-v5, arms: [mave-lin], target: 6200}
+  - {claim: "5b", task: Hopper-v5, arms: [mave-offline-mid], target: 3500}
+  - {claim: "9", arms: [mave, sac, mbpo]}

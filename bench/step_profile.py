@@ -49,6 +49,8 @@ class Clock:
 def profile(algo: str, env: str, warmup: int, steps: int, guard_calls: int = 200, sets: dict | None = None) -> dict:
     """Milliseconds per step of each of PARTS over the second `steps` steps after warm-up, and
     the compiled iteration's guard cost per call (`guards_ms`), measured after the run."""
+    if warmup % steps:  # the timed block runs between two evaluations, which fall every `steps` steps
+        raise ValueError(f"step profile: --warmup ({warmup}) must be a multiple of --steps ({steps})")
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     import torch
 
@@ -148,6 +150,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--warmup", type=int, default=5000)
     p.add_argument("--steps", type=int, default=1000)
     args = p.parse_args(argv)
+    if args.warmup % args.steps:
+        p.error(f"--warmup ({args.warmup}) must be a multiple of --steps ({args.steps}): the timed block runs "
+                "between two evaluations, which fall every --steps steps")
     print(render(profile(args.algo, args.env, args.warmup, args.steps)))
 
 

@@ -273,6 +273,16 @@ def test_step_profile_fails_when_a_part_is_no_longer_called_through_its_attribut
         profile("sac", "Pendulum-v1", warmup=100, steps=50, sets={"compile": "off", "hidden": 16, "batch_size": 16})
 
 
+def test_step_profile_refuses_a_warmup_that_is_no_multiple_of_its_steps(capsys):
+    from bench import step_profile
+    with pytest.raises(SystemExit):
+        step_profile.main(["--warmup", "5000", "--steps", "2000"])
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "--warmup (5000) must be a multiple of --steps (2000)" in err
+    with pytest.raises(ValueError, match="multiple"):
+        step_profile.profile("sac", "Hopper-v5", warmup=150, steps=100)
+
+
 def test_a_partial_run_replaces_its_rows_and_keeps_the_rest_of_the_record():
     from bench.report import merged
     def pair(ours, ref, env, sps):

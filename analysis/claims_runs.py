@@ -29,7 +29,8 @@ PLATEAU_WORDS = ("plateau: the longest span of steps over which the run's best e
 
 def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path, profile: str = PROFILE) -> pd.DataFrame:
     """Per complete run of `profile`: final and best return, the step of the best, its plateau, the k
-    it ended at, the actor's layout and the commits it was trained at (config.json)."""
+    it ended at, the actor's layout, its products' backend (mkl or onednn, both float32) and the
+    commits it was trained at (config.json)."""
     rows = []
     for (algo, env, seed), run in df.groupby(["algo", "env", "seed"], sort=True):
         run = run.sort_values("step")
@@ -42,6 +43,8 @@ def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path, profile: str 
                      "k at the end": "" if np.isnan(one["k_end"]) else f"{one['k_end']:.2g}",
                      # runs from before the key existed built Appendix F's two nets
                      "actor": (meta.get("config") or {}).get("actor_trunk", "separate"),
+                     # the products' backend the run started on and kept (MKL for runs from before the choice)
+                     "products": (meta.get("matmul") or {}).get("backend", "mkl"),
                      "commit": run_commits(meta)})
     return pd.DataFrame(rows)
 

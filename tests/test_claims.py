@@ -511,6 +511,17 @@ def test_a_resumed_runs_commits_are_all_counted(tmp_path):
     assert words.startswith("3 complete runs trained at 3 commits (1 without one)")
 
 
+def test_the_per_run_table_names_each_runs_products_backend(tmp_path):
+    """A run that started on oneDNN says so; one whose config.json names no backend (from before the
+    choice) ran on MKL."""
+    for seed, meta in enumerate(({"matmul": {"backend": "onednn", "chosen_by": "timing"}}, {})):
+        folder = write_run(tmp_path, "sac", "Hopper-v5", seed, STEPS, [100.0] * 10, profile="evidence").parent
+        (folder / "config.json").write_text(json.dumps({"git_commit": "a" * 40, **meta}))
+    done = claims.complete_runs(claims.load_runs(tmp_path, "evidence"))
+    table = claims_runs.run_table(done, claims.per_run(done), tmp_path)
+    assert table["products"].tolist() == ["onednn", "mkl"]
+
+
 def test_each_arm_of_the_committed_records_ran_with_one_set_of_settings():
     """Runs of one arm (algorithm, task) differ in their seed only: every setting that all of them
     recorded in config.json has one value (a key added to the config later is absent from the

@@ -24,6 +24,24 @@ class RunState:
     error: str = ""
     wall_s: float = 0.0
     sps: float | None = None
+    last_eval: tuple[int, float] | None = None  # (step, mean return) of its last evaluation
+
+
+def last_evaluation(folder: Path) -> tuple[int, float] | None:
+    """(step, mean return) of a run's last evaluation in eval.csv, or None before its first."""
+    row = last_row(folder / "eval.csv")
+    try:
+        return int(row["step"]), float(row["return_mean"])
+    except (TypeError, ValueError, KeyError):
+        return None
+
+
+def partial_words(r: RunState) -> str:
+    """A partial run's progress for a note: its step, its last evaluation and its steps/s."""
+    words = f"seed {r.seed} at {r.step if r.step is not None else '?'}/{r.total or '?'}"
+    extra = ([f"last return {r.last_eval[1]:,.0f} at {r.last_eval[0]:,}"] if r.last_eval else []) \
+        + ([f"{r.sps:.3g} steps/s"] if r.sps else [])
+    return words + (f" ({', '.join(extra)})" if extra else "")
 
 
 def last_row_step(folder: Path) -> tuple[int | None, float]:
@@ -43,7 +61,8 @@ def read_run(folder: Path, algo: str, env: str, seed: int) -> RunState:
     if total is None:
         cfg = runlog.read_config(folder)  # None without a config.json
         total = cfg.get("total_steps") if cfg else None
-    run = RunState(algo, env, seed, "partial", step, total, wall_s=wall, sps=beat.get("sps"))
+    run = RunState(algo, env, seed, "partial", step, total, wall_s=wall, sps=beat.get("sps"),
+                   last_eval=last_evaluation(folder))
     if runlog.is_done(folder):
         done = json.loads((folder / "DONE").read_text() or "{}")
         run.state, run.step = "complete", done.get("steps", step)
@@ -101,8 +120,7 @@ def table(runs: list[RunState], rates: dict | None = None, configs: dict | None 
     walls = measured_walls(runs)
     for (algo, env), group in sorted(groups.items()):
         count = {s: sum(r.state == s for r in group) for s in ("complete", "partial", "failed", "missing")}
-        details = [f"seed {r.seed} at {r.step if r.step is not None else '?'}/{r.total or '?'}"
-                   for r in group if r.state == "partial"]
+        details = [partial_words(r) for r in group if r.state == "partial"]
         details += [f"seed {r.seed} failed: {r.error}" for r in group if r.state == "failed"]
         lines.append(f"{algo:<{wa}} {env:<{we}} {count['complete']:>8} {count['partial']:>8} {count['failed']:>7} "
                      f"{count['missing']:>8}  {'; '.join(details)}")

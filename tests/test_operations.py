@@ -11,6 +11,7 @@ import pytest
 
 from mave import runlog
 from sweeps import cost
+from synthetic import write_run
 from sweeps.progress import Progress, StepBar
 from sweeps.runner import plan
 from sweeps.status import scan, table, with_missing
@@ -57,12 +58,17 @@ def test_status_prints_each_state(tmp_path):
     text = table(runs)
     row = next(line for line in text.splitlines() if line.startswith("sac"))
     assert row.split()[2:6] == ["1", "1", "1", "1"]
-    assert "seed 1 at 400/600" in row and "seed 2 failed: DivergedError: non-finite critic_loss" in row
+    assert "seed 1 at 400/600 (0.1 steps/s)" in row and "seed 2 failed: DivergedError: non-finite critic_loss" in row
     # spent: 2 h + 1 h; left: the partial run's 200 steps at 0.1 steps/s, the failed one's 400 at
     # 100, and the missing one at the complete run's 2 h (not at a rate: none is given here)
     total = text.splitlines()[-1]
     assert "4 runs, 3.00 core-hours spent, 2.56 core-hours left (1 missing runs at their arm's" in total
     assert "not counting" not in total
+    # a partial run with evaluations gives its last one, for the note at a stop
+    write_run(tmp_path, "sac", "Walker2d-v5", 0, [100, 200, 300], [10.0, 20.0, 1234.4], done=False)
+    runlog.write_heartbeat(folder(tmp_path, env="Walker2d-v5"), 350, 600, "online", 41.6, 10.0)
+    walker = next(line for line in table(scan(tmp_path, "smoke")).splitlines() if "Walker2d-v5" in line)
+    assert "seed 0 at 350/600 (last return 1,234 at 300, 41.6 steps/s)" in walker
     # without a complete run of its arm a missing run has nothing to go by
     text = table([r for r in runs if r.state != "complete"])
     assert "0.56 core-hours left" in text.splitlines()[-1] and "not counting 1" in text.splitlines()[-1]

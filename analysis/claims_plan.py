@@ -10,7 +10,7 @@ import yaml
 
 from sweeps.seeds import parse_seeds, planned_runs  # the grid file's spelling of seeds (torch-free)
 
-from .claims_registry import CLAIMS, GRID, PROFILE
+from .claims_registry import CLAIMS, GRID, PROFILE, Claim
 from .claims_rows import compare, cost_claim, level, model_claim, offline_keep, q_bias_claim, spread
 
 # the primary families, each Holm-corrected on its own: the grid's keys and the label of their rows
@@ -94,7 +94,7 @@ TESTS = {
 }
 
 
-def claim_of(comparison: dict):
+def claim_of(comparison: dict) -> Claim:
     """A comparison's claim; a primary family's comparisons are claim 1's unless they say otherwise."""
     return CLAIMS[str(comparison.get("claim", "1"))]
 

@@ -8,7 +8,7 @@ def clipped_policy(stds):
 
     import torch
 
-    from mave.policies import ClippedNormalPolicy, SquashedGaussianPolicy
+    from mave.policies import ClippedNormalPolicy
     torch.manual_seed(0)
     pi = ClippedNormalPolicy(3, 2, 16, clip=True)
     with torch.no_grad():
@@ -88,7 +88,7 @@ def test_std_forces_refuse_a_squashed_policy():
     import torch
 
     from mave.std_forces import std_forces
-    from mave.policies import ClippedNormalPolicy, SquashedGaussianPolicy
+    from mave.policies import SquashedGaussianPolicy
     with pytest.raises(ValueError, match="clipped-Normal"):
         std_forces(SquashedGaussianPolicy(3, 2, 16), None, torch.randn(4, 3), 0.1)
 

@@ -25,7 +25,7 @@ import pandas as pd
 
 from . import forces, stats
 from .claims_families import is_decided, mark_family, primary_family, shown_family, with_budget
-from .claims_plan import FAMILIES, elsewhere, families, read_plan, standing_rows, task_rows
+from .claims_plan import FAMILIES, declared, elsewhere, families, read_plan, standing_rows, task_rows
 from .claims_registry import CLAIMS, GRID, MIN_RUNS_VERDICT, PROFILE, REPS
 from .claims_rows import per_run
 from .claims_runs import PLATEAU_WORDS, arm_summary, commits_words, run_table
@@ -112,7 +112,7 @@ def record(results: Path, bench_path: Path | None, plan: dict) -> dict:
     runs = per_run(done)  # once: the claims, the arm summary and the bound table share it
     other = {}  # the runs of another profile that a planned comparison names (evidence-300k)
     other_done = {}
-    for planned in plan.get("secondary", []) + plan.get("exploratory", []):
+    for _, planned in declared(plan):
         name = planned.get("profile", PROFILE)
         if elsewhere(planned) and name not in other and (Path(results) / name).is_dir():
             other_done[name] = complete_runs(load_runs(results, name, strict=True))

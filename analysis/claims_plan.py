@@ -124,7 +124,7 @@ def standing_rows(plan: dict, runs: pd.DataFrame, bench: dict | None) -> list[di
         if claim.test == "cost":
             out += [{**r, "_family": family, "_arms": ()} for r in cost_claim(claim, bench)]
         elif claim.test in STANDING:
-            out.append({**comparison_row(c, family, runs, c["task"]), "_arms": ()})
+            out.append(comparison_row(c, family, runs, c["task"]))
     return out
 
 

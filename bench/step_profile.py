@@ -50,7 +50,8 @@ def profile(algo: str, env: str, warmup: int, steps: int, guard_calls: int = 200
     """Milliseconds per step of each of PARTS over the second `steps` steps after warm-up, and
     the compiled iteration's guard cost per call (`guards_ms`), measured after the run."""
     if warmup % steps:  # the timed block runs between two evaluations, which fall every `steps` steps
-        raise ValueError(f"step profile: --warmup ({warmup}) must be a multiple of --steps ({steps})")
+        raise ValueError(f"step profile: --warmup ({warmup}) must be a multiple of --steps ({steps}): the timed "
+                         "block runs between two evaluations, which fall every --steps steps")
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     import torch
 
@@ -150,10 +151,10 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--warmup", type=int, default=5000)
     p.add_argument("--steps", type=int, default=1000)
     args = p.parse_args(argv)
-    if args.warmup % args.steps:
-        p.error(f"--warmup ({args.warmup}) must be a multiple of --steps ({args.steps}): the timed block runs "
-                "between two evaluations, which fall every --steps steps")
-    print(render(profile(args.algo, args.env, args.warmup, args.steps)))
+    try:
+        print(render(profile(args.algo, args.env, args.warmup, args.steps)))
+    except ValueError as err:  # bad arguments: one line
+        p.error(str(err))
 
 
 if __name__ == "__main__":

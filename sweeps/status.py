@@ -27,15 +27,6 @@ class RunState:
     last_eval: tuple[int, float] | None = None  # (step, mean return) of its last evaluation
 
 
-def last_evaluation(folder: Path) -> tuple[int, float] | None:
-    """(step, mean return) of a run's last evaluation in eval.csv, or None before its first."""
-    row = last_row(folder / "eval.csv")
-    try:
-        return int(row["step"]), float(row["return_mean"])
-    except (TypeError, ValueError, KeyError):
-        return None
-
-
 def partial_words(r: RunState) -> str:
     """A partial run's progress for a note: its step, its last evaluation and its steps/s."""
     words = f"seed {r.seed} at {r.step if r.step is not None else '?'}/{r.total or '?'}"
@@ -44,25 +35,27 @@ def partial_words(r: RunState) -> str:
     return words + (f" ({', '.join(extra)})" if extra else "")
 
 
-def last_row_step(folder: Path) -> tuple[int | None, float]:
+def last_evaluation(folder: Path) -> tuple[int, float, float] | None:
+    """(step, wall time, mean return) of a run's last row in eval.csv, or None before its first."""
     row = last_row(folder / "eval.csv")
     try:
-        return int(row["step"]), float(row["wall_time_s"] or 0)
+        return int(row["step"]), float(row["wall_time_s"] or 0), float(row["return_mean"])
     except (TypeError, ValueError, KeyError):  # TypeError: no row, or a cut-off last line (None fields)
-        return None, 0.0
+        return None
 
 
 def read_run(folder: Path, algo: str, env: str, seed: int) -> RunState:
     beat = runlog.read_heartbeat(folder) or {}
+    last = last_evaluation(folder)
     step, wall = beat.get("step"), float(beat.get("wall_time_s") or 0)
-    if step is None:
-        step, wall = last_row_step(folder)
+    if step is None and last:
+        step, wall = last[0], last[1]
     total = beat.get("total_steps")
     if total is None:
         cfg = runlog.read_config(folder)  # None without a config.json
         total = cfg.get("total_steps") if cfg else None
     run = RunState(algo, env, seed, "partial", step, total, wall_s=wall, sps=beat.get("sps"),
-                   last_eval=last_evaluation(folder))
+                   last_eval=(last[0], last[2]) if last else None)
     if runlog.is_done(folder):
         done = json.loads((folder / "DONE").read_text() or "{}")
         run.state, run.step = "complete", done.get("steps", step)

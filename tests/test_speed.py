@@ -203,14 +203,13 @@ def test_compiled_update_on_onednn_gives_the_eager_numbers(name, onednn_calls):
     against eager on MKL: the same losses and parameters within float32 rounding, every product of
     the update on oneDNN."""
     settings = {"agent": name, **COMPILED[name]}
-    calls = onednn_calls
     # 64 units: batch and width where `worth_swapping` takes oneDNN (the first layers stay MKL's)
     compiled = trained(settings, "default", "onednn", hidden=64)
-    assert calls  # the products ran on oneDNN ...
+    assert onednn_calls  # the products ran on oneDNN ...
     torch.compiler.reset()
-    calls.clear()
+    onednn_calls.clear()
     assert_same_training(trained(settings, "off", hidden=64), compiled)
-    assert not calls  # ... and the MKL run's never did
+    assert not onednn_calls  # ... and the MKL run's never did
 
 
 cuda = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device")

@@ -6,7 +6,7 @@ One layer's forward and backward products (forward, grad_x, grad_w) on one threa
 same measurement as a run's `matmul=auto` choice, longer. Then the update's own products: every
 product of `sac-ref`'s compiled update (forward and backward, as inductor's post-grad graph holds
 them, with their shapes and strides), timed as one set all on MKL, all on oneDNN, and as the
-compiled update runs them under oneDNN (the pass swaps the products `worth_swapping` picks), so a
+compiled update runs them under oneDNN (each by the route the pass gives it), so a
 reader sees the rate the update gets against the best single backend's. `make bench` runs it too; on its
 own it needs a quiet core (pause any sweep: its runs resume from their checkpoints).
 """
@@ -41,7 +41,7 @@ def measure_products() -> dict:
 
 def update_products(algo: str, env: str) -> list[tuple[str, tuple, bool]]:
     """The products of `algo`'s compiled update on `env`: the post-grad pass's record of a short run
-    compiled on oneDNN (inductor's caches off, so the pass runs), each with whether it was swapped."""
+    compiled on oneDNN (inductor's caches off, so the pass runs), each with its route (mave/products.py)."""
     import tempfile
 
     import torch
@@ -56,39 +56,37 @@ def update_products(algo: str, env: str) -> list[tuple[str, tuple, bool]]:
         return trainer.agent.compile_options["post_grad_custom_post_pass"].seen
 
 
-def update_rates(seen: list[tuple[str, tuple, bool]], rounds: int = 10) -> dict[str, float]:
+def update_rates(seen: list[tuple[str, tuple, str]], rounds: int = 10) -> dict[str, float]:
     """GFLOP/s of one update's set of products all on MKL (`bmm`/`baddbmm`), all on the oneDNN ops,
-    and as the pass chose (`update`), on operands of the graph's shapes and strides."""
+    and by the routes the pass chose (`update`), on operands of the graph's shapes and strides."""
     import time
 
     import torch
 
-    from mave import products
+    from mave.products import ROUTES
     gen = torch.Generator().manual_seed(0)
 
     def operand(shape, stride):  # a stride of 0 (the first layer's expanded input) shares its rows
         size = 1 + sum((n - 1) * st for n, st in zip(shape, stride))
         return torch.randn(size, generator=gen).as_strided(shape, stride)
-    calls = [(op, [operand(*o) for o in operands], swapped) for op, operands, swapped in seen]
-    mkl = {"bmm": torch.bmm, "baddbmm": torch.baddbmm}
-    dnn = {"bmm": products.onednn_bmm, "baddbmm": products.onednn_baddbmm}
-    ops = {"mkl": lambda op, swapped: mkl[op], "onednn": lambda op, swapped: dnn[op],
-           "update": lambda op, swapped: (dnn if swapped else mkl)[op]}
+    calls = [(("bmm", "baddbmm").index(op), [operand(*o) for o in operands], way) for op, operands, way in seen]
+    ways = {"mkl": lambda way: "mkl", "onednn": lambda way: "onednn", "update": lambda way: way}
     flops = sum(2 * x.shape[0] * x.shape[1] * x.shape[2] * w.shape[2] for _, (*_, x, w), _ in calls)
 
     def timed(name: str) -> float:
         start = time.perf_counter()
-        for op, args, swapped in calls:
-            ops[name](op, swapped)(*args)
+        for op, args, way in calls:
+            ROUTES[ways[name](way)][op](*args)
         return time.perf_counter() - start
-    for name in ops:  # oneDNN builds its kernels at the first call of a shape
+    for name in ways:  # oneDNN builds its kernels at the first call of a shape
         timed(name)
-    best = {name: float("inf") for name in ops}
+    best = {name: float("inf") for name in ways}
     for _ in range(rounds):  # the backends taking turns, so a change in the machine's load falls on both
-        for name in ops:
+        for name in ways:
             best[name] = min(best[name], timed(name))
-    return {name: round(flops / best[name] / 1e9, 1) for name in ops} | {
-        "products": len(calls), "swapped": sum(s for *_, s in calls), "mflop": round(flops / 1e6, 1)}
+    return {name: round(flops / best[name] / 1e9, 1) for name in ways} | {
+        "products": len(calls), "swapped": sum(way == "onednn" for *_, way in calls),
+        "reordered": sum(way in ("transposed", "members") for *_, way in calls), "mflop": round(flops / 1e6, 1)}
 
 
 def merged(record: dict, found: dict) -> dict:
@@ -110,17 +108,20 @@ def render(measured: list[dict]) -> str:
                          + " | ".join(f"{rates[b]:.0f}" for b in BACKENDS) + f" | {m['date']} |")
     lines += ["", "Every product of one compiled update (forward and backward, the shapes and strides of "
               "inductor's post-grad graph), timed as one set: all on MKL, all on oneDNN, and as the update "
-              "runs them under `matmul=auto`'s choice (made on the critic's shape above; under oneDNN the "
-              "products `worth_swapping` picks, the rest on MKL). Asked: the update's rate at least 80% "
+              "runs them under `matmul=auto`'s choice (made on the critic's shape above; under oneDNN each "
+              "product by the route `route` gives it: oneDNN, MKL's on swapped operands or one member at a "
+              "time (reordered), or MKL's as it is). Asked: the update's rate at least 80% "
               "of the better backend's on the same set.", "",
-              "| CPU kind | update | products (on oneDNN) | MFLOP | mkl | onednn | auto takes | the update | "
+              "| CPU kind | update | products (on oneDNN, reordered) | MFLOP | mkl | onednn | auto takes | the update | "
               "of the better | |", "|---|---|---:|---:|---:|---:|---|---:|---:|---|"]
     for m in sorted(measured, key=lambda m: m["cpu_kind"]):
         for u in m.get("updates", []):
             runs = u["update"] if u["chosen"] == "onednn" else u["mkl"]
             share = runs / max(u["mkl"], u["onednn"])
-            swapped = u["swapped"] if u["chosen"] == "onednn" else 0
-            lines.append(f"| {m['cpu_kind']} | `{u['algo']}` {u['env']} | {u['products']} ({swapped}) | "
+            # a record made before the reordered routes has no count of them
+            routed = f"{u['swapped']}, {u['reordered']}" if "reordered" in u else f"{u['swapped']}"
+            routed = routed if u["chosen"] == "onednn" else "0"
+            lines.append(f"| {m['cpu_kind']} | `{u['algo']}` {u['env']} | {u['products']} ({routed}) | "
                          f"{u['mflop']:.0f} | {u['mkl']:.0f} | {u['onednn']:.0f} | {u['chosen']} | {runs:.0f} | "
                          f"{share:.0%} | {'met' if share >= 0.8 else '**not met**'} |")
     return "\n".join(lines + ["", END])

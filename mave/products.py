@@ -14,8 +14,9 @@ a custom op is refused under torch.func.grad outright). So compiled code traces 
 `baddbmm`/`bmm`, AOTAutograd differentiates them with torch's formulas, and only then, in inductor's
 post-grad graph, `OneDNNProducts` puts each product of the forward and the backward on oneDNN (the
 custom ops `mave::onednn_bmm`, `mave::onednn_baddbmm`): the gradients are torch's by construction,
-and the products run at oneDNN's rate. `compile_options` gives the compile that pass when the run
-chose oneDNN.
+and the products run at oneDNN's rate. The same pass puts a head's narrow products (1-12 output
+columns), which both libraries run at a few GFLOP/s, on MKL reordered (`route`). `compile_options`
+gives the compile that pass when the run chose oneDNN; under MKL the graph is torch's own.
 
 The backend is one setting of the process, as torch's thread count is: a run sets it before it
 builds its nets and compiles its update (`use`).
@@ -27,6 +28,8 @@ import functools
 import time
 
 import torch
+import torch._inductor.inductor_prims  # noqa: F401  (registers prims.inductor_force_stride_order)
+from torch._prims_common import make_contiguous_strides_for
 from torch._inductor.custom_graph_pass import CustomGraphPass, get_hash_for_files
 
 BACKENDS = ("mkl", "onednn")
@@ -94,6 +97,7 @@ def _(b, x, w):
 
 
 LARGE = 64  # rows and inner dimension from which oneDNN's product pays for its call (about 20 us more than MKL's)
+NARROW = 12  # output columns up to which MKL runs a product faster with its operands swapped (`transposed_bmm`)
 
 
 def worth_swapping(x: torch.Tensor, w: torch.Tensor) -> bool:
@@ -108,22 +112,88 @@ def worth_swapping(x: torch.Tensor, w: torch.Tensor) -> bool:
     return m >= LARGE and k >= LARGE and (n >= LARGE or row_major)
 
 
+def _row_major(y: torch.Tensor) -> torch.Tensor:
+    """y laid out row-major, as the product it replaces was: inductor may otherwise give the kernels
+    after it the layout of its transposed operands, and a `randn_like` of a tensor laid out otherwise
+    puts the same draws at other entries (the compiled update draws eager's numbers)."""
+    return torch.ops.prims.inductor_force_stride_order(y, make_contiguous_strides_for(y.shape))
+
+
+def transposed_bmm(x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
+    """x @ w as (w^T x^T)^T, on MKL."""
+    return _row_major(torch.bmm(w.transpose(1, 2), x.transpose(1, 2)).transpose(1, 2))
+
+
+def transposed_baddbmm(b: torch.Tensor, x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
+    """b + x @ w as (b^T + w^T x^T)^T, on MKL."""
+    return _row_major(torch.baddbmm(b.transpose(1, 2), w.transpose(1, 2), x.transpose(1, 2)).transpose(1, 2))
+
+
+def members_bmm(x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
+    """x @ w one member at a time, on MKL."""
+    return _row_major(torch.cat([torch.bmm(x[e:e + 1], w[e:e + 1]) for e in range(x.shape[0])]))
+
+
+def members_baddbmm(b: torch.Tensor, x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
+    """b + x @ w one member at a time, on MKL."""
+    return _row_major(torch.cat([torch.baddbmm(b[e:e + 1], x[e:e + 1], w[e:e + 1]) for e in range(x.shape[0])]))
+
+
+# how the compiled update under oneDNN runs each product: route name -> (bmm, baddbmm)
+ROUTES = {"mkl": (torch.bmm, torch.baddbmm), "onednn": (onednn_bmm, onednn_baddbmm),
+          "transposed": (transposed_bmm, transposed_baddbmm), "members": (members_bmm, members_baddbmm)}
+
+
+def route(x: torch.Tensor, w: torch.Tensor) -> str:
+    """The route of x @ w (x (E, M, K), w (E, K, N)) in a compiled update under oneDNN, by its shape.
+    Measured on an AMD EPYC of family 26: MKL's batched product with few columns (a head's N = 1-12)
+    runs at 1-6 GFLOP/s, and 2-20x faster either with the operands swapped, so that the few columns
+    are rows, or, for one column and several members, one member at a time (a GEMV each); elsewhere
+    oneDNN where `worth_swapping` says, MKL as it is otherwise."""
+    members, m, k = x.shape
+    n = w.shape[-1]
+    if m >= LARGE and k >= LARGE and n <= NARROW:
+        if n == 1:
+            return "members" if members > 1 else "mkl"
+        return "transposed"
+    return "onednn" if worth_swapping(x, w) else "mkl"
+
+
+def _inline(graph: torch.fx.Graph, node: torch.fx.Node, fn) -> torch.fx.Node:
+    """fn(*node.args), traced to aten ops on the args' fake values, in the graph before node."""
+    from torch._guards import detect_fake_mode
+    from torch._inductor.decomposition import select_decomp_table
+    from torch.fx.experimental.proxy_tensor import make_fx
+    values = [a.meta["val"] for a in node.args]
+    with detect_fake_mode(values):  # inductor's decompositions: the aten ops its lowerings take
+        traced = make_fx(fn, decomposition_table=select_decomp_table())(*values)
+    env = dict(zip([n for n in traced.graph.nodes if n.op == "placeholder"], node.args))
+    with graph.inserting_before(node):
+        for n in traced.graph.nodes:
+            if n.op == "call_function":
+                env[n] = graph.node_copy(n, lambda a: env[a])
+            elif n.op == "output":
+                return env[n.args[0]]
+
+
 class OneDNNProducts(CustomGraphPass):
     """Inductor's post-grad pass: every float32 CPU `bmm`, and every `baddbmm` whose bias is one row
-    a member with beta = alpha = 1 (what `baddbmm` below traces), that `worth_swapping` picks becomes
-    its oneDNN op; the rest stay MKL's. `seen` keeps every float32 product's name, operand (shape,
-    stride) pairs and whether it was swapped, for `bench.products` to time the update's own set."""
+    a member with beta = alpha = 1 (what `baddbmm` below traces), takes the route `route` gives it: its
+    oneDNN op, MKL's product on swapped operands or one member at a time, or MKL's as it was. `seen`
+    keeps every float32 product's name, operand (shape, stride) pairs and route, for `bench.products`
+    to time the update's own set."""
 
     def __init__(self):
         super().__init__()
-        self.seen: list[tuple[str, tuple, bool]] = []
+        self.seen: list[tuple[str, tuple, str]] = []
 
     def __call__(self, graph: torch.fx.Graph) -> None:
         aten = torch.ops.aten
+        ops = {aten.bmm.default: 0, aten.baddbmm.default: 1}
         swap = {aten.bmm.default: torch.ops.mave.onednn_bmm.default,
                 aten.baddbmm.default: torch.ops.mave.onednn_baddbmm.default}
         for node in list(graph.nodes):
-            if node.op != "call_function" or node.target not in swap or node.kwargs:
+            if node.op != "call_function" or node.target not in ops or node.kwargs:
                 continue
             values = [a.meta.get("val") for a in node.args]
             if not all(isinstance(v, torch.Tensor) and v.dtype == torch.float32 and v.device.type == "cpu"
@@ -133,12 +203,16 @@ class OneDNNProducts(CustomGraphPass):
                 continue
             operands = tuple((tuple(v.shape), v.stride()) for v in values)
             name = node.target.__name__.split(".")[0]
-            self.seen.append((name, operands, worth_swapping(*values[-2:])))
-            if not self.seen[-1][2]:
+            way = route(*values[-2:])
+            self.seen.append((name, operands, way))
+            if way == "mkl":
                 continue
-            with graph.inserting_before(node):
-                new = graph.call_function(swap[node.target], tuple(node.args))
-            new.meta = dict(node.meta)
+            if way == "onednn":
+                with graph.inserting_before(node):
+                    new = graph.call_function(swap[node.target], tuple(node.args))
+                new.meta = dict(node.meta)
+            else:
+                new = _inline(graph, node, ROUTES[way][ops[node.target]])
             node.replace_all_uses_with(new)
             graph.erase_node(node)
 

@@ -368,17 +368,23 @@ def test_the_updates_product_rate_is_rendered_against_the_best_backend():
     assert "| AuthenticAMD-26-AVX512 | `sac-ref` Hopper-v5 | 29 (0) | 597 | 80 | 150 | mkl | 80 | 53% | **not met** |" in text
     # oneDNN chosen: the update runs its mix, here above either backend alone
     assert "| `sac-ref` Humanoid-v5 | 29 (17) | 597 | 80 | 150 | onednn | 160 | 107% | met |" in text
+    # a record with the reordered routes' count names it beside the swapped ones
+    update["reordered"] = 6
+    assert "| `sac-ref` Hopper-v5 | 29 (17, 6) | 597 |" in bp.render([{**amd, "updates": [{**update, "chosen": "onednn"}]}])
 
 
 def test_update_rates_times_the_graphs_products_on_each_backend():
     """Operands of the post-grad graph's shapes and strides, a stride-0 one included (the first
-    layer's expanded input), all on each backend and as the pass chose."""
+    layer's expanded input), all on each backend and by the routes the pass chose."""
     from bench import products as bp
-    seen = [("baddbmm", (((2, 1, 64), (64, 64, 1)), ((2, 128, 64), (0, 64, 1)), ((2, 64, 64), (4096, 64, 1))), True),
-            ("bmm", (((2, 64, 128), (8192, 1, 64)), ((2, 128, 64), (8192, 64, 1))), False)]
+    seen = [("baddbmm", (((2, 1, 64), (64, 64, 1)), ((2, 128, 64), (0, 64, 1)), ((2, 64, 64), (4096, 64, 1))), "onednn"),
+            ("bmm", (((2, 64, 128), (8192, 1, 64)), ((2, 128, 64), (8192, 64, 1))), "mkl"),
+            ("baddbmm", (((2, 1, 3), (3, 3, 1)), ((2, 128, 64), (8192, 64, 1)), ((2, 64, 3), (192, 3, 1))), "transposed"),
+            ("bmm", (((2, 128, 64), (8192, 64, 1)), ((2, 64, 1), (64, 1, 1))), "members")]
     got = bp.update_rates(seen, rounds=1)
-    assert got["products"] == 2 and got["swapped"] == 1
-    assert got["mflop"] == round((2 * 2 * 128 * 64 * 64 + 2 * 2 * 64 * 128 * 64) / 1e6, 1)
+    assert got["products"] == 4 and got["swapped"] == 1 and got["reordered"] == 2
+    assert got["mflop"] == round((2 * 2 * 128 * 64 * 64 + 2 * 2 * 64 * 128 * 64 + 2 * 2 * 128 * 64 * 3
+                                  + 2 * 2 * 128 * 64) / 1e6, 1)
     assert got["mkl"] > 0 and got["onednn"] > 0 and got["update"] > 0
 
 

@@ -143,7 +143,57 @@ def test_the_pass_leaves_other_products_alone():
     swap(graph)
     targets = [n.target for n in graph.nodes if n.op == "call_function"]
     assert targets == [kept[0].target, kept[1].target, torch.ops.mave.onednn_baddbmm.default]
-    assert [(name, taken) for name, _, taken in swap.seen] == [("baddbmm", True)]
+    assert [(name, way) for name, _, way in swap.seen] == [("baddbmm", "onednn")]
+
+
+def test_narrow_products_take_the_reordered_routes():
+    """A head's few output columns (N <= NARROW) on wide operands go to MKL reordered: one column and
+    several members one member at a time, else the operands swapped; one member's one column, and the
+    wider and the small products, keep worth_swapping's choice."""
+    t = lambda *shape: torch.empty(shape)  # noqa: E731
+    assert products.route(t(2, 256, 256), t(2, 256, 1)) == "members"  # the twin critics' head
+    assert products.route(t(2, 256, 256).transpose(1, 2), t(2, 256, 1)) == "members"  # its weight gradient
+    assert products.route(t(1, 256, 256), t(1, 256, 1)) == "mkl"  # one member: MKL's GEMV already
+    assert products.route(t(1, 256, 256), t(1, 256, 6)) == "transposed"  # the actor's two heads
+    assert products.route(t(2, 256, 256), t(2, 3, 256).transpose(1, 2)) == "transposed"  # grad at the action
+    assert products.route(t(1, 256, 256), t(1, 256, 34)) == "onednn"  # Humanoid-v5's heads: wide enough
+    assert products.route(t(2, 256, 14), t(2, 14, 1)) == "mkl"  # few inputs
+    assert products.route(t(2, 256, 256), t(2, 256, 256)) == "onednn"
+
+
+@pytest.mark.parametrize("way", ["transposed", "members"])
+def test_the_reordered_routes_compute_the_product(way):
+    """Each route's product and product-plus-bias equal torch's within float32 rounding, on row-major
+    operands and on a transposed one (a weight gradient's), laid out row-major as torch's are."""
+    g = torch.Generator().manual_seed(0)
+    bmm, baddbmm = products.ROUTES[way]
+    for x in (torch.randn(2, 96, 80, generator=g), torch.randn(2, 80, 96, generator=g).transpose(1, 2)):
+        w, b = torch.randn(2, 80, 3 if way == "transposed" else 1, generator=g), None
+        b = torch.randn(2, 1, w.shape[2], generator=g)
+        for got, want in ((bmm(x, w), torch.bmm(x, w)), (baddbmm(b, x, w), torch.baddbmm(b, x, w))):
+            torch.testing.assert_close(got, want, rtol=1e-5, atol=1e-5)
+            assert got.stride() == want.stride()
+
+
+def test_a_compiled_sample_after_a_reordered_head_draws_eagers_numbers():
+    """The two-net policy's heads (64 units, 2 actions: the transposed route) compiled under oneDNN's
+    pass, then its reparameterised sample: the same action as eager, draw for draw. Without the routes'
+    row-major result, inductor laid the heads' kernels out as the swapped operands and `randn_like` put
+    the same draws at other entries (an action 1.75 away)."""
+    torch.manual_seed(0)
+    policy = ClippedNormalPolicy(5, 2, 64)
+    s = torch.randn(64, 5)
+    torch.manual_seed(3)
+    want = policy.sample(s)[0]
+    swap = products.OneDNNProducts()
+    torch.compiler.reset()
+    with products.using("onednn"), torch.no_grad(), torch._inductor.config.patch(force_disable_caches=True):
+        sample = torch.compile(lambda s: policy.sample(s)[0], fullgraph=True, dynamic=False,
+                               options={"post_grad_custom_post_pass": swap, "fallback_random": True})
+        torch.manual_seed(3)
+        got = sample(s)
+    assert "transposed" in [way for *_, way in swap.seen]
+    torch.testing.assert_close(got, want, rtol=1e-5, atol=1e-5)
 
 
 def test_unknown_backend_is_refused():

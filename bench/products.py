@@ -39,7 +39,7 @@ def measure_products() -> dict:
             "updates": updates}
 
 
-def update_products(algo: str, env: str) -> list[tuple[str, tuple, bool]]:
+def update_products(algo: str, env: str) -> list[tuple[str, tuple, str]]:
     """The products of `algo`'s compiled update on `env`: the post-grad pass's record of a short run
     compiled on oneDNN (inductor's caches off, so the pass runs), each with its route (mave/products.py)."""
     import tempfile
@@ -69,14 +69,14 @@ def update_rates(seen: list[tuple[str, tuple, str]], rounds: int = 10) -> dict[s
     def operand(shape, stride):  # a stride of 0 (the first layer's expanded input) shares its rows
         size = 1 + sum((n - 1) * st for n, st in zip(shape, stride))
         return torch.randn(size, generator=gen).as_strided(shape, stride)
-    calls = [(("bmm", "baddbmm").index(op), [operand(*o) for o in operands], way) for op, operands, way in seen]
-    ways = {"mkl": lambda way: "mkl", "onednn": lambda way: "onednn", "update": lambda way: way}
+    calls = [(op, [operand(*o) for o in operands], way) for op, operands, way in seen]
+    ways = ("mkl", "onednn", "update")  # all on one backend, or each product by its route
     flops = sum(2 * x.shape[0] * x.shape[1] * x.shape[2] * w.shape[2] for _, (*_, x, w), _ in calls)
 
     def timed(name: str) -> float:
         start = time.perf_counter()
         for op, args, way in calls:
-            ROUTES[ways[name](way)][op](*args)
+            ROUTES[way if name == "update" else name][op](*args)
         return time.perf_counter() - start
     for name in ways:  # oneDNN builds its kernels at the first call of a shape
         timed(name)
@@ -86,7 +86,7 @@ def update_rates(seen: list[tuple[str, tuple, str]], rounds: int = 10) -> dict[s
             best[name] = min(best[name], timed(name))
     return {name: round(flops / best[name] / 1e9, 1) for name in ways} | {
         "products": len(calls), "swapped": sum(way == "onednn" for *_, way in calls),
-        "reordered": sum(way in ("transposed", "members") for *_, way in calls), "mflop": round(flops / 1e6, 1)}
+        "reordered": sum(way not in ("mkl", "onednn") for *_, way in calls), "mflop": round(flops / 1e6, 1)}
 
 
 def merged(record: dict, found: dict) -> dict:

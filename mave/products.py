@@ -139,9 +139,11 @@ def members_baddbmm(b: torch.Tensor, x: torch.Tensor, w: torch.Tensor) -> torch.
     return _row_major(torch.cat([torch.baddbmm(b[e:e + 1], x[e:e + 1], w[e:e + 1]) for e in range(x.shape[0])]))
 
 
-# how the compiled update under oneDNN runs each product: route name -> (bmm, baddbmm)
-ROUTES = {"mkl": (torch.bmm, torch.baddbmm), "onednn": (onednn_bmm, onednn_baddbmm),
-          "transposed": (transposed_bmm, transposed_baddbmm), "members": (members_bmm, members_baddbmm)}
+# how the compiled update under oneDNN runs each product: route -> {product: its function}
+ROUTES = {"mkl": {"bmm": torch.bmm, "baddbmm": torch.baddbmm},
+          "onednn": {"bmm": onednn_bmm, "baddbmm": onednn_baddbmm},
+          "transposed": {"bmm": transposed_bmm, "baddbmm": transposed_baddbmm},
+          "members": {"bmm": members_bmm, "baddbmm": members_baddbmm}}
 
 
 def route(x: torch.Tensor, w: torch.Tensor) -> str:
@@ -165,8 +167,10 @@ def _inline(graph: torch.fx.Graph, node: torch.fx.Node, fn) -> torch.fx.Node:
     from torch._inductor.decomposition import select_decomp_table
     from torch.fx.experimental.proxy_tensor import make_fx
     values = [a.meta["val"] for a in node.args]
-    with detect_fake_mode(values):  # inductor's decompositions: the aten ops its lowerings take
-        traced = make_fx(fn, decomposition_table=select_decomp_table())(*values)
+    mode = detect_fake_mode(values)  # inductor's graphs hold fake values; a hand-built one may hold real
+    with mode or contextlib.nullcontext():  # inductor's decompositions: the aten ops its lowerings take
+        traced = make_fx(fn, decomposition_table=select_decomp_table(),
+                         tracing_mode="real" if mode else "fake")(*values)
     env = dict(zip([n for n in traced.graph.nodes if n.op == "placeholder"], node.args))
     with graph.inserting_before(node):
         for n in traced.graph.nodes:
@@ -189,11 +193,8 @@ class OneDNNProducts(CustomGraphPass):
 
     def __call__(self, graph: torch.fx.Graph) -> None:
         aten = torch.ops.aten
-        ops = {aten.bmm.default: 0, aten.baddbmm.default: 1}
-        swap = {aten.bmm.default: torch.ops.mave.onednn_bmm.default,
-                aten.baddbmm.default: torch.ops.mave.onednn_baddbmm.default}
         for node in list(graph.nodes):
-            if node.op != "call_function" or node.target not in ops or node.kwargs:
+            if node.op != "call_function" or node.target not in (aten.bmm.default, aten.baddbmm.default) or node.kwargs:
                 continue
             values = [a.meta.get("val") for a in node.args]
             if not all(isinstance(v, torch.Tensor) and v.dtype == torch.float32 and v.device.type == "cpu"
@@ -205,16 +206,9 @@ class OneDNNProducts(CustomGraphPass):
             name = node.target.__name__.split(".")[0]
             way = route(*values[-2:])
             self.seen.append((name, operands, way))
-            if way == "mkl":
-                continue
-            if way == "onednn":
-                with graph.inserting_before(node):
-                    new = graph.call_function(swap[node.target], tuple(node.args))
-                new.meta = dict(node.meta)
-            else:
-                new = _inline(graph, node, ROUTES[way][ops[node.target]])
-            node.replace_all_uses_with(new)
-            graph.erase_node(node)
+            if way != "mkl":  # MKL's as it is: the node stays
+                node.replace_all_uses_with(_inline(graph, node, ROUTES[way][name]))
+                graph.erase_node(node)
 
     def uuid(self):
         """Inductor's cache key for the pass: this file's text."""

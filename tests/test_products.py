@@ -166,7 +166,7 @@ def test_the_reordered_routes_compute_the_product(way):
     """Each route's product and product-plus-bias equal torch's within float32 rounding, on row-major
     operands and on a transposed one (a weight gradient's), laid out row-major as torch's are."""
     g = torch.Generator().manual_seed(0)
-    bmm, baddbmm = products.ROUTES[way]
+    bmm, baddbmm = products.ROUTES[way]["bmm"], products.ROUTES[way]["baddbmm"]
     for x in (torch.randn(2, 96, 80, generator=g), torch.randn(2, 80, 96, generator=g).transpose(1, 2)):
         w, b = torch.randn(2, 80, 3 if way == "transposed" else 1, generator=g), None
         b = torch.randn(2, 1, w.shape[2], generator=g)

@@ -259,11 +259,18 @@ def bmm(x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
     return _members(x, w, None) if _onednn_now() else torch.bmm(x, w)
 
 
+# CPU time, not wall time: a process that shares its core (a run started beside a test suite or a
+# second sweep) is descheduled for milliseconds at a time, and on the wall clock its choice flipped
+# from run to run (AuthenticAMD-26 beside two sweeps: oneDNN 30-63 GFLOP/s against MKL 28-60)
+clock = time.process_time
+
+
 def product_rates(members: int, batch: int, fan_in: int, fan_out: int, names=BACKENDS,
                   rounds: int = 5, seconds: float = 0.005) -> dict[str, float]:
     """GFLOP/s of one layer's forward and backward products, (members, batch, fan_in) by
     (members, fan_in, fan_out), on each backend of `names`: the best of `rounds` timings of about
-    `seconds` each, the backends taking turns so that a change in the machine's load falls on all."""
+    `seconds` each of the process's CPU time, the backends taking turns so that a change in the
+    machine's load falls on all."""
     # from a generator of its own: a run times this after it seeds torch, and only its process's
     # first run of a shape does (`choose` is cached), so a draw here would change that run's nets
     gen = torch.Generator().manual_seed(0)
@@ -274,10 +281,10 @@ def product_rates(members: int, batch: int, fan_in: int, fan_out: int, names=BAC
 
     def timed(name: str, reps: int) -> float:
         with using(name):
-            start = time.perf_counter()
+            start = clock()
             for _ in range(reps):
                 torch.autograd.grad(baddbmm(b, x, w), (x, w, b), g)
-            return max(time.perf_counter() - start, 1e-9) / reps
+            return max(clock() - start, 1e-9) / reps
     for name in names:  # oneDNN builds its kernels at the first call of a shape
         timed(name, 3)
     reps = {name: max(1, int(seconds / timed(name, 1))) for name in names}

@@ -1,6 +1,7 @@
 """The products' backends (mave/products.py): oneDNN's gradients are MKL's within float32 rounding on
 the update's shapes, eager and compiled; a run records the backend it chose and keeps it when it resumes."""
 import json
+import time
 
 import pytest
 import torch
@@ -73,6 +74,20 @@ def test_choose_takes_onednn_only_at_its_margin(monkeypatch):
 def test_product_rates_times_each_backend():
     rates = products.product_rates(2, 64, 64, 64, rounds=2, seconds=0.001)
     assert set(rates) == set(products.BACKENDS) and all(r > 0.1 for r in rates.values())
+
+
+def test_product_rates_count_the_cpu_time_not_the_time_off_the_core(monkeypatch):
+    """A run that shares its core is descheduled between its products: that time is not the
+    backend's (every call here sleeps 10 ms, some 10 times its products' work)."""
+    alone = products.product_rates(2, 256, 128, 128, names=("onednn",), rounds=3, seconds=0.004)["onednn"]
+    plain = products.baddbmm
+
+    def descheduled(b, x, w):
+        time.sleep(0.01)
+        return plain(b, x, w)
+    monkeypatch.setattr(products, "baddbmm", descheduled)
+    shared = products.product_rates(2, 256, 128, 128, names=("onednn",), rounds=3, seconds=0.004)["onednn"]
+    assert shared > alone / 4, (shared, alone)  # on the wall clock about a twelfth
 
 
 def test_a_run_keeps_its_backend_when_it_resumes(tmp_path):

@@ -136,7 +136,7 @@ run: install
 # steps/s against Stable-Baselines3 and the cost of evaluation, into docs/BENCHMARKS.md
 BENCH_TASKS ?= Hopper-v5,Humanoid-v5
 bench: install $(VENV)/.bench-installed $(SBX_VENV)/.installed
-	$(VENV)/bin/mave bench --tasks "$(BENCH_TASKS)" $(if $(BENCH_ALGOS),--algos "$(BENCH_ALGOS)")
+	$(VENV)/bin/mave bench --tasks "$(BENCH_TASKS)" $(if $(BENCH_ALGOS),--algos "$(BENCH_ALGOS)") $(if $(BENCH_REPEATS),--repeats $(BENCH_REPEATS))
 
 # one shorter measurement per (algorithm, task) of Figures 2 and 4 that the pairs leave out, so make
 # plan covers the paper grid, and one mbpo model-fit update per task, which make plan adds at the fits'

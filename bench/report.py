@@ -2,26 +2,22 @@
 from __future__ import annotations
 
 import datetime
+import math
 import os
 import platform
 import re
+import statistics
 from importlib import metadata
 from pathlib import Path
 
-# (ours, reference, the least ours / reference in steps/s the project asks for (one number, or one
-# per task), how it is put). The goals against SBX and SB3 are asked of `sac-ref`, which builds their
+# (ours, reference, the least ours / reference in steps/s the project asks for, on every task and
+# CPU kind, how it is put). The goals against SBX and SB3 are asked of `sac-ref`, which builds their
 # actor (one trunk, two heads) at their settings: like with like. The paper's `sac` has Appendix F's
 # two-net actor, about 1.25x the arithmetic of theirs, so its rows against them carry no goal.
-SAME_AS_SBX = {"Hopper-v5": 1.1, "Humanoid-v5": 1.0}
 PAIRS = [("sac", "sac-eager", None, ""), ("sac", "sbx-sac", None, ""), ("sac", "sb3-sac", None, ""),
-         ("sac-ref", "sbx-sac-ref", SAME_AS_SBX, ">= {}"), ("sac-ref", "sb3-sac-ref", 1.5, ">= {}"),
+         ("sac-ref", "sbx-sac-ref", 1.1, ">= {}"), ("sac-ref", "sb3-sac-ref", 1.5, ">= {}"),
          ("td3", "sb3-td3", 1.3, ">= {}"), ("mave", "sac", 1 / 1.9, "time <= 1.9x"),
          ("mbpo", "sac", None, ""), ("mbpo-ref", "sac", None, "")]
-
-
-def asked(need, env: str) -> float | None:
-    """The least ratio asked of a row on `env`."""
-    return need.get(env) if isinstance(need, dict) else need
 
 
 def noise_check(alone: list[float], control: list[float], floor: float = 0.10) -> tuple[float, float, bool]:
@@ -92,6 +88,9 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
         lines += ["", "Skipped, no SBX environment (`make bench` builds .venv-sbx): " + "; ".join(skipped) + "."]
     lines += reference_lines(pairs, controls or [])
     lines += ["", "A ratio is ours / against in steps/s; mave's time per step is 1 / ratio times sac's. "
+              f"A goal is met where the ratio's interval, ratio / (1 + m) to ratio x (1 + m) with m twice its "
+              f"standard error from the runs' spread (at least {FLOOR:.0%}), lies at or above it, not met where "
+              "it lies below, and unsettled (the interval given) where it holds the goal. "
               "sbx-sac is SBX's SAC at the same settings, timed over the second block of steps after "
               "warm-up (XLA compiles during the first).", "",
               "Evaluation at the paper's settings: 10 deterministic rollouts, run to 1000 steps (early "
@@ -115,13 +114,32 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
     return "\n".join(lines + ["", END])
 
 
+FLOOR = 0.05  # the least margin a ratio is read with: two runs a side can agree by chance
+
+
+def margin(ours: dict, ref: dict, floor: float = FLOOR) -> float:
+    """The relative margin of a row's ratio: twice its standard error from the runs' spread (the
+    delta method: the squares of both means' relative standard errors add), at least `floor`; a
+    side without several runs counts none."""
+    def rel_se2(m: dict) -> float:
+        xs = m.get("runs", [])
+        return statistics.variance(xs) / (len(xs) * statistics.mean(xs) ** 2) if len(xs) > 1 else 0.0
+    return max(floor, 2 * math.sqrt(rel_se2(ours) + rel_se2(ref)))
+
+
 def judged(ours: dict, ref: dict) -> tuple[float, float | None, str, str]:
-    """A row's ratio (ours / reference in steps/s), the least ratio asked of it on its task (None:
-    no goal), how the goal is put, and "met" / "**not met**" ("" without a goal)."""
+    """A row's ratio (ours / reference in steps/s), the least ratio asked of it (None:
+    no goal), how the goal is put, and the verdict ("" without a goal): "met" where the ratio's
+    interval, ratio / (1 + m) to ratio * (1 + m) with m its `margin`, lies at or above the goal,
+    "**not met**" where it lies below, and "unsettled" with the interval where it holds the goal."""
     _, _, need, put = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
-    need = asked(need, ours["env"])
     ratio = ours["sps"] / ref["sps"]
-    return ratio, need, put, "" if need is None else ("met" if ratio >= need else "**not met**")
+    if need is None:
+        return ratio, need, put, ""
+    m = margin(ours, ref)
+    low, high = ratio / (1 + m), ratio * (1 + m)
+    verdict = "met" if low >= need else "**not met**" if high < need else f"unsettled ({low:.2f}-{high:.2f})"
+    return ratio, need, put, verdict
 
 
 def goals(pairs: list[tuple[dict, dict]]) -> str:

@@ -117,6 +117,7 @@ def claims_args(p: argparse.ArgumentParser) -> None:
 def bench_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tasks", default="Hopper-v5,Humanoid-v5")
     p.add_argument("--algos", default="", help="only the rows whose 'ours' is one of these")
+    p.add_argument("--repeats", default="2", help="runs of each algorithm per pair, alternating who goes first")
 
 
 def fidelity_args(p: argparse.ArgumentParser) -> None:

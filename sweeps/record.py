@@ -84,7 +84,7 @@ def fidelity(args) -> None:
 def bench(args) -> None:
     """`mave bench`: steps/s against SB3 and SBX, into docs/BENCHMARKS.md (`make bench` installs SBX first)."""
     from bench.__main__ import main as measure
-    measure(["--tasks", args.tasks] + (["--algos", args.algos] if args.algos else []))
+    measure(["--tasks", args.tasks, "--repeats", args.repeats] + (["--algos", args.algos] if args.algos else []))
 
 
 def bench_plan(args) -> None:

@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from bench.evaluation import measure_eval, replay_seconds
-from bench.report import END, GOALS_END, GOALS_START, START, goals, render, write
+from bench.report import END, FLOOR, GOALS_END, GOALS_START, START, goals, judged, margin, render, write
 from bench.throughput import measure
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -43,13 +43,13 @@ def test_replay_reproduces_the_recorded_trajectory():
 
 
 def test_report_keeps_the_hand_written_text(tmp_path):
-    pairs = [({"algo": "sac-ref", "env": "Hopper-v5", "sps": 75.0, "runs": [74.0, 76.0]},
+    pairs = [({"algo": "sac-ref", "env": "Hopper-v5", "sps": 80.0, "runs": [79.0, 81.0]},
               {"algo": "sb3-sac-ref", "env": "Hopper-v5", "sps": 50.0, "runs": [50.0, 50.0]}),
              ({"algo": "mave", "env": "Hopper-v5", "sps": 30.0}, {"algo": "sac", "env": "Hopper-v5", "sps": 60.0})]
     evals = [{"env": "Hopper-v5", "steps": 10000, "bare_steps_per_s": 5000.0, "rollout_s": 2.2, "bare_s": 2.0,
               "evaluate_s": 3.0, "ratio": 1.1}]
     section = render(pairs, evals, Namespace(warmup=5000, steps=1000, repeats=2))
-    assert "| Hopper-v5 | sac-ref | 75.0 (74.0, 76.0) | sb3-sac-ref | 50.0 (50.0, 50.0) | 1.50 | >= 1.5 | met |" in section
+    assert "| Hopper-v5 | sac-ref | 80.0 (79.0, 81.0) | sb3-sac-ref | 50.0 (50.0, 50.0) | 1.60 | >= 1.5 | met |" in section
     assert "| Hopper-v5 | mave | 30.0 | sac | 60.0 | 0.50 | time <= 1.9x | **not met** |" in section
     # evaluation's share of training for mave: 3 s against 500 steps at 30 steps/s
     assert "| 15% |" in section
@@ -59,7 +59,7 @@ def test_report_keeps_the_hand_written_text(tmp_path):
     write(doc, (section, START, END), (goals(pairs), GOALS_START, GOALS_END))
     text = doc.read_text()
     assert "old numbers" not in text and "old goals" not in text and "intro" in text and "## Profiles\nkept" in text
-    assert text.count(START) == 1 and "75.0" in text and text.count(GOALS_START) == 1
+    assert text.count(START) == 1 and "80.0" in text and text.count(GOALS_START) == 1
     assert text.index(GOALS_END) < text.index("intro") < text.index(START)
 
 
@@ -99,19 +99,35 @@ def test_sbx_pair_is_skipped_cleanly_without_its_environment(monkeypatch, tmp_pa
     assert "Skipped, no SBX environment" in text and "Hopper-v5: sac against sbx-sac" in text
 
 
-def test_sbx_rows_ask_per_task_of_the_like_with_like_pair_only():
-    pairs = [({"algo": ours, "env": env, "sps": 130.0}, {"algo": ref, "env": env, "sps": 125.0})
-             for env in ("Hopper-v5", "Humanoid-v5") for ours, ref in (("sac-ref", "sbx-sac-ref"), ("sac", "sbx-sac"))]
+def test_sbx_rows_ask_of_the_like_with_like_pair_only():
+    pairs = [({"algo": ours, "env": env, "sps": sps}, {"algo": ref, "env": env, "sps": 125.0})
+             for env, sps in (("Hopper-v5", 130.0), ("Humanoid-v5", 150.0))
+             for ours, ref in (("sac-ref", "sbx-sac-ref"), ("sac", "sbx-sac"))]
     text = render(pairs, [], Namespace(warmup=5000, steps=1000, repeats=2))
     assert "| Hopper-v5 | sac-ref | 130.0 | sbx-sac-ref | 125.0 | 1.04 | >= 1.1 | **not met** |" in text
-    assert "| Humanoid-v5 | sac-ref | 130.0 | sbx-sac-ref | 125.0 | 1.04 | >= 1.0 | met |" in text
+    assert "| Humanoid-v5 | sac-ref | 150.0 | sbx-sac-ref | 125.0 | 1.20 | >= 1.1 | met |" in text
     # the paper's sac has the two-net actor: no goal against SBX's one-trunk actor
     assert "| Hopper-v5 | sac | 130.0 | sbx-sac | 125.0 | 1.04 |  |  |" in text
     # the page's answer lists the rows with a goal, from the same numbers
     answer = goals(pairs).splitlines()
     assert answer[0] == GOALS_START and answer[-1] == GOALS_END and len(answer) == 4
     assert answer[1] == "- Hopper-v5: `sac-ref` against `sbx-sac-ref`: 1.04 (>= 1.1: **not met**; CPU kind not recorded, measured before 2026-12-16)"
-    assert answer[2].startswith("- Humanoid-v5: `sac-ref` against `sbx-sac-ref`: 1.04 (>= 1.0: met;")
+    assert answer[2].startswith("- Humanoid-v5: `sac-ref` against `sbx-sac-ref`: 1.20 (>= 1.1: met;")
+
+
+def test_a_goal_is_read_at_the_ratios_interval_from_its_runs():
+    """m is twice the ratio's standard error (delta method): ours 90, 110 (relative SE 0.1), theirs
+    100, 100 give m = 0.2, so a ratio of 1.0 spans 0.83-1.20 and a goal of 1.1 is neither met nor
+    missed; the same spread at twice the rate meets 1.5; one run a side is read at the floor."""
+    def row(ours, theirs, ref="sbx-sac-ref"):
+        return ({"algo": "sac-ref", "env": "Hopper-v5", "sps": sum(ours) / len(ours), "runs": ours},
+                {"algo": ref, "env": "Hopper-v5", "sps": sum(theirs) / len(theirs), "runs": theirs})
+    assert margin(*row([90.0, 110.0], [100.0, 100.0])) == pytest.approx(0.2)
+    assert judged(*row([90.0, 110.0], [100.0, 100.0]))[3] == "unsettled (0.83-1.20)"
+    assert judged(*row([180.0, 220.0], [100.0, 100.0], "sb3-sac-ref"))[3] == "met"
+    assert judged(*row([60.0, 70.0], [100.0, 100.0]))[3] == "**not met**"
+    assert margin(*row([100.0], [100.0])) == FLOOR
+    assert judged(*row([112.0], [100.0]))[3] == "unsettled (1.07-1.18)"
 
 
 def test_sbx_runs_the_settings_of_its_rows_ours():
@@ -421,3 +437,15 @@ def test_every_row_of_the_bench_takes_the_same_warm_up():
         algo, sets = what_runs(name)
         cfg = bench_config(algo, "Hopper-v5", 5000, 500, sets)
         assert (cfg.warmup_steps, cfg.total_steps) == (5000, 6000), name
+
+
+def test_mave_bench_passes_its_options_on(monkeypatch):
+    """`make bench BENCH_REPEATS=4` reaches the bench through `mave bench`."""
+    import bench.__main__ as entry
+    from sweeps.cli import main
+    seen = []
+    monkeypatch.setattr(entry, "main", seen.append)
+    main(["bench", "--tasks", "Hopper-v5", "--repeats", "4", "--algos", "sac-ref"])
+    main(["bench"])
+    assert seen == [["--tasks", "Hopper-v5", "--repeats", "4", "--algos", "sac-ref"],
+                    ["--tasks", "Hopper-v5,Humanoid-v5", "--repeats", "2"]]

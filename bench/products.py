@@ -59,11 +59,9 @@ def update_products(algo: str, env: str) -> list[tuple[str, tuple, str]]:
 def update_rates(seen: list[tuple[str, tuple, str]], rounds: int = 10) -> dict[str, float]:
     """GFLOP/s of one update's set of products all on MKL (`bmm`/`baddbmm`), all on the oneDNN ops,
     and by the routes the pass chose (`update`), on operands of the graph's shapes and strides."""
-    import time
-
     import torch
 
-    from mave.products import ROUTES
+    from mave.products import ROUTES, best_seconds
     gen = torch.Generator().manual_seed(0)
 
     def operand(shape, stride):  # a stride of 0 (the first layer's expanded input) shares its rows
@@ -73,17 +71,10 @@ def update_rates(seen: list[tuple[str, tuple, str]], rounds: int = 10) -> dict[s
     ways = ("mkl", "onednn", "update")  # all on one backend, or each product by its route
     flops = sum(2 * x.shape[0] * x.shape[1] * x.shape[2] * w.shape[2] for _, (*_, x, w), _ in calls)
 
-    def timed(name: str) -> float:
-        start = time.perf_counter()
+    def run(name: str) -> None:
         for op, args, way in calls:
             ROUTES[way if name == "update" else name][op](*args)
-        return time.perf_counter() - start
-    for name in ways:  # oneDNN builds its kernels at the first call of a shape
-        timed(name)
-    best = {name: float("inf") for name in ways}
-    for _ in range(rounds):  # the backends taking turns, so a change in the machine's load falls on both
-        for name in ways:
-            best[name] = min(best[name], timed(name))
+    best = best_seconds(run, ways, rounds)
     return {name: round(flops / best[name] / 1e9, 1) for name in ways} | {
         "products": len(calls), "swapped": sum(way == "onednn" for *_, way in calls),
         "reordered": sum(way not in ("mkl", "onednn") for *_, way in calls), "mflop": round(flops / 1e6, 1)}

@@ -265,12 +265,30 @@ def bmm(x: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
 clock = time.process_time
 
 
+def best_seconds(run, names, rounds: int, reps: dict[str, int] | None = None) -> dict[str, float]:
+    """Seconds of one `run(name)` for each of `names` on `clock`: the best of `rounds` timings of
+    `reps[name]` calls (one where not given), after one untimed call (oneDNN builds its kernels at
+    the first call of a shape), the names taking turns so that a change in the machine's load falls on all."""
+    def timed(name: str) -> float:
+        n = (reps or {}).get(name, 1)
+        start = clock()
+        for _ in range(n):
+            run(name)
+        return max(clock() - start, 1e-9) / n
+    for name in names:
+        run(name)
+    best = {name: float("inf") for name in names}
+    for _ in range(rounds):
+        for name in names:
+            best[name] = min(best[name], timed(name))
+    return best
+
+
 def product_rates(members: int, batch: int, fan_in: int, fan_out: int, names=BACKENDS,
                   rounds: int = 5, seconds: float = 0.005) -> dict[str, float]:
     """GFLOP/s of one layer's forward and backward products, (members, batch, fan_in) by
     (members, fan_in, fan_out), on each backend of `names`: the best of `rounds` timings of about
-    `seconds` each of the process's CPU time, the backends taking turns so that a change in the
-    machine's load falls on all."""
+    `seconds` each of the process's CPU time, the backends taking turns (`best_seconds`)."""
     # from a generator of its own: a run times this after it seeds torch, and only its process's
     # first run of a shape does (`choose` is cached), so a draw here would change that run's nets
     gen = torch.Generator().manual_seed(0)
@@ -279,19 +297,11 @@ def product_rates(members: int, batch: int, fan_in: int, fan_out: int, names=BAC
     b = torch.randn(members, 1, fan_out, generator=gen).requires_grad_()
     g = torch.randn(members, batch, fan_out, generator=gen)
 
-    def timed(name: str, reps: int) -> float:
+    def run(name: str) -> None:
         with using(name):
-            start = clock()
-            for _ in range(reps):
-                torch.autograd.grad(baddbmm(b, x, w), (x, w, b), g)
-            return max(clock() - start, 1e-9) / reps
-    for name in names:  # oneDNN builds its kernels at the first call of a shape
-        timed(name, 3)
-    reps = {name: max(1, int(seconds / timed(name, 1))) for name in names}
-    best = {name: float("inf") for name in names}
-    for _ in range(rounds):
-        for name in names:
-            best[name] = min(best[name], timed(name, reps[name]))
+            torch.autograd.grad(baddbmm(b, x, w), (x, w, b), g)
+    once = best_seconds(run, names, rounds=1)
+    best = best_seconds(run, names, rounds, {name: max(1, int(seconds / once[name])) for name in names})
     flops = 3 * 2 * members * batch * fan_in * fan_out  # forward, grad_x, grad_w
     return {name: flops / best[name] / 1e9 for name in names}
 

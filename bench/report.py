@@ -20,15 +20,6 @@ PAIRS = [("sac", "sac-eager", None, ""), ("sac", "sbx-sac", None, ""), ("sac", "
          ("mbpo", "sac", None, ""), ("mbpo-ref", "sac", None, "")]
 
 
-def noise_check(alone: list[float], control: list[float], floor: float = 0.10) -> tuple[float, float, bool]:
-    """SBX in the project's environment against SBX alone: (control / alone in mean steps/s, the
-    run-to-run noise, whether they agree within it). The noise is the largest relative range of
-    either set's runs, and at least `floor` (one run here varies 20-30% from minute to minute)."""
-    def spread(xs: list[float]) -> float:
-        return (max(xs) - min(xs)) / (sum(xs) / len(xs)) if len(xs) > 1 else 0.0
-    ratio = (sum(control) / len(control)) / (sum(alone) / len(alone))
-    noise = max(floor, spread(alone), spread(control))
-    return ratio, noise, abs(ratio - 1.0) <= noise
 # what a row's name runs: the algorithm and the settings over its paper profile (every row's warm-up
 # the same, bench.throughput.bench_config). Ours run the paper profile as it is (the whole update
 # compiled); sac-eager is the same sac with compile off; SB3's SAC runs at Table 1's entropy
@@ -127,19 +118,39 @@ def margin(ours: dict, ref: dict, floor: float = FLOOR) -> float:
     return max(floor, 2 * math.sqrt(rel_se2(ours) + rel_se2(ref)))
 
 
+def interval(ratio: float, ours: dict, ref: dict) -> tuple[float, float]:
+    """ratio / (1 + m) to ratio * (1 + m), m the two sides' `margin`."""
+    m = margin(ours, ref)
+    return ratio / (1 + m), ratio * (1 + m)
+
+
 def judged(ours: dict, ref: dict) -> tuple[float, float | None, str, str]:
     """A row's ratio (ours / reference in steps/s), the least ratio asked of it (None:
     no goal), how the goal is put, and the verdict ("" without a goal): "met" where the ratio's
-    interval, ratio / (1 + m) to ratio * (1 + m) with m its `margin`, lies at or above the goal,
+    `interval` lies at or above the goal,
     "**not met**" where it lies below, and "unsettled" with the interval where it holds the goal."""
     _, _, need, put = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
     ratio = ours["sps"] / ref["sps"]
     if need is None:
         return ratio, need, put, ""
-    m = margin(ours, ref)
-    low, high = ratio / (1 + m), ratio * (1 + m)
+    low, high = interval(ratio, ours, ref)
     verdict = "met" if low >= need else "**not met**" if high < need else f"unsettled ({low:.2f}-{high:.2f})"
     return ratio, need, put, verdict
+
+
+SAME = 0.10  # the SBX check's margin: the project's environment leaves SBX's speed alone if within +-10%
+
+
+def control_check(alone: list[float], control: list[float], same: float = SAME) -> tuple[float, float, float, str]:
+    """SBX in the project's environment against SBX alone: (control / alone in mean steps/s, the
+    ratio's `interval`, the verdict): "equivalent" where the
+    interval lies inside 1 +- `same` (as a ratio: 1 / (1 + same) to 1 + same), "**differs**"
+    where it leaves out 1, "not shown" otherwise (an interval that holds 1 but reaches past the margin)."""
+    ratio = statistics.mean(control) / statistics.mean(alone)
+    low, high = interval(ratio, {"runs": control}, {"runs": alone})
+    verdict = ("equivalent" if low >= 1 / (1 + same) and high <= 1 + same
+               else "**differs**" if high < 1 or low > 1 else "not shown")
+    return ratio, low, high, verdict
 
 
 def goals(pairs: list[tuple[dict, dict]]) -> str:
@@ -187,14 +198,18 @@ def reference_lines(pairs: list[tuple[dict, dict]], controls: list[dict]) -> lis
             lines += ["", f"{ref['algo']} on {ref['env']} kept {', '.join(f'{x:.2f}' for x in ref['cores'])} cores "
                           "busy over its timed steps (its CPU time over the wall time; every run is pinned to one core)."]
     for c in controls:
-        ratio, noise, agree = noise_check(c["alone"], c["control"])
+        ratio, low, high, verdict = control_check(c["alone"], c["control"])
         lines += ["", f"Check, {c['env']}" + (f", {c['algo']}" if c.get("algo") else "") +
                   ": the same SBX script in the project's environment ran "
                       f"{', '.join(f'{x:.1f}' for x in c['control'])} steps/s against "
-                      f"{', '.join(f'{x:.1f}' for x in c['alone'])} alone: {ratio:.2f}x, "
-                      + (f"within the run-to-run noise (+-{noise:.0%})." if agree
-                         else f"**outside the run-to-run noise (+-{noise:.0%})**: the project's environment "
-                              "changes SBX's speed, and the row above is SBX alone.")]
+                      f"{', '.join(f'{x:.1f}' for x in c['alone'])} alone: {ratio:.2f}x ({low:.2f}-{high:.2f}), "
+                      + {"equivalent": f"equivalent (inside +-{SAME:.0%}).",
+                         "not shown": f"equivalence not shown (the interval reaches past +-{SAME:.0%}).",
+                         "**differs**": "**differs**: the project's environment changes SBX's speed, and the "
+                                        "row above is SBX alone."}[verdict]]
+    if controls:
+        lines += ["", "A check's interval is read as a goal's (below); the two agree where it lies inside "
+                      f"1 +- {SAME:.0%}, the bench's resolution (its goals are 1.1x and more)."]
     return lines
 
 

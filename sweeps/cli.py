@@ -115,9 +115,10 @@ def claims_args(p: argparse.ArgumentParser) -> None:
 
 
 def bench_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--tasks", default="Hopper-v5,Humanoid-v5")
-    p.add_argument("--algos", default="", help="only the rows whose 'ours' is one of these")
-    p.add_argument("--repeats", default="2", help="runs of each algorithm per pair, alternating who goes first")
+    # no defaults of its own: what is not given, python -m bench's defaults decide
+    p.add_argument("--tasks", help="tasks for throughput (default Hopper-v5,Humanoid-v5)")
+    p.add_argument("--algos", help="only the rows whose 'ours' is one of these")
+    p.add_argument("--repeats", help="runs of each algorithm per pair, alternating who goes first (default 2)")
 
 
 def fidelity_args(p: argparse.ArgumentParser) -> None:

@@ -84,7 +84,8 @@ def fidelity(args) -> None:
 def bench(args) -> None:
     """`mave bench`: steps/s against SB3 and SBX, into docs/BENCHMARKS.md (`make bench` installs SBX first)."""
     from bench.__main__ import main as measure
-    measure(["--tasks", args.tasks, "--repeats", args.repeats] + (["--algos", args.algos] if args.algos else []))
+    measure([arg for name in ("tasks", "repeats", "algos") if getattr(args, name)
+             for arg in (f"--{name}", getattr(args, name))])
 
 
 def bench_plan(args) -> None:

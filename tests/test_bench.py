@@ -186,19 +186,24 @@ def test_pair_alternates_order_and_runs_the_sbx_control_right_after_sbx(monkeypa
     assert control is None and "control" not in order
 
 
-def test_sbx_control_within_and_outside_the_noise():
-    from bench.report import noise_check, reference_lines
-    ratio, noise, agree = noise_check([120.0, 110.0], [112.0, 118.0])
-    assert agree and ratio == pytest.approx(1.0) and noise == pytest.approx(0.10)
-    ratio, noise, agree = noise_check([120.0, 124.0], [80.0, 84.0])
-    assert not agree and ratio == pytest.approx(82 / 122)
-    # a wide spread widens the noise: 100 and 140 alone (+-33%) take in a control at 0.8x
-    assert noise_check([100.0, 140.0], [96.0, 96.0])[2]
+def test_sbx_control_is_equivalent_only_inside_its_margin():
+    from bench.report import control_check, reference_lines
+    # 115 +- 5 alone, 115 +- 3 in the project's: ratio 1.00, m = 2 sqrt(50/2/115^2 + 18/2/115^2) = 0.101
+    ratio, low, high, verdict = control_check([120.0, 110.0], [112.0, 118.0])
+    assert ratio == pytest.approx(1.0) and low == pytest.approx(1 / 1.1014, abs=1e-3)
+    assert verdict == "not shown"  # the interval reaches just past 1 / 1.1
+    assert control_check([120.0, 110.0], [112.0, 118.0], same=0.11)[3] == "equivalent"
+    ratio, low, high, verdict = control_check([120.0, 124.0], [80.0, 84.0])
+    assert verdict == "**differs**" and ratio == pytest.approx(82 / 122) and high < 1
+    # tight runs at 1.03x: the interval (5% floor) 0.98-1.08 holds 1 and lies inside +-10%
+    assert control_check([100.0, 100.0], [103.0, 103.0])[3] == "equivalent"
+    # a wide spread is no agreement: 100 and 140 alone, 96 twice in the project's
+    assert control_check([100.0, 140.0], [96.0, 96.0])[3] == "not shown"
     pairs = [({"algo": "sac", "env": "Hopper-v5", "sps": 120.0},
               {"algo": "sbx-sac", "env": "Hopper-v5", "sps": 122.0, "versions": {"sbx-rl": "0.28.0", "jax": "0.10.2"}})]
     lines = "\n".join(reference_lines(pairs, [{"env": "Hopper-v5", "alone": [120.0, 124.0], "control": [80.0, 84.0]}]))
     assert "sbx-sac: sbx-rl 0.28.0, jax 0.10.2" in lines
-    assert "80.0, 84.0 steps/s against 120.0, 124.0 alone: 0.67x, **outside the run-to-run noise (+-10%)**" in lines
+    assert "80.0, 84.0 steps/s against 120.0, 124.0 alone: 0.67x (0.63-0.71), **differs**" in lines
 
 
 def test_sac_eager_row_times_the_paper_profiles_sac_against_itself_uncompiled():
@@ -447,5 +452,4 @@ def test_mave_bench_passes_its_options_on(monkeypatch):
     monkeypatch.setattr(entry, "main", seen.append)
     main(["bench", "--tasks", "Hopper-v5", "--repeats", "4", "--algos", "sac-ref"])
     main(["bench"])
-    assert seen == [["--tasks", "Hopper-v5", "--repeats", "4", "--algos", "sac-ref"],
-                    ["--tasks", "Hopper-v5,Humanoid-v5", "--repeats", "2"]]
+    assert seen == [["--tasks", "Hopper-v5", "--repeats", "4", "--algos", "sac-ref"], []]

@@ -109,7 +109,7 @@ def table(runs: list[RunState], rates: dict | None = None, configs: dict | None 
     we = max([16, *(len(e) + 1 for _, e in groups)])
     lines = [f"{'algorithm':<{wa}} {'task':<{we}} {'complete':>8} {'partial':>8} {'failed':>7} {'missing':>8}  details"]
     spent = left = 0.0
-    unknown = by_runs = 0
+    unknown = by_runs = by_rates = 0
     walls = measured_walls(runs)
     for (algo, env), group in sorted(groups.items()):
         count = {s: sum(r.state == s for r in group) for s in ("complete", "partial", "failed", "missing")}
@@ -131,13 +131,16 @@ def table(runs: list[RunState], rates: dict | None = None, configs: dict | None 
                 sps, _ = rate_for(cfg, rates)
                 if sps:
                     left += core_seconds(cfg, sps)
+                    by_rates += r.state == "missing"
                 else:
                     unknown += 1
             else:
                 unknown += 1
     total = f"total: {len(runs)} runs, {spent / 3600:.2f} core-hours spent, {left / 3600:.2f} core-hours left"
-    if by_runs:
-        total += f" ({by_runs} missing runs at their arm's complete runs' mean wall time)"
+    priced = ([f"{by_runs} missing runs at their arm's complete runs' mean wall time"] if by_runs else []) + \
+        ([f"{by_rates} at the bench's rates"] if by_rates else [])
+    if priced:
+        total += f" ({'; '.join(priced)})"
     if unknown:
         total += f" (not counting {unknown} runs with no rate to go by)"
     lines.append(total)

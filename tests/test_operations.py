@@ -74,6 +74,17 @@ def test_status_prints_each_state(tmp_path):
     assert "0.56 core-hours left" in text.splitlines()[-1] and "not counting 1" in text.splitlines()[-1]
 
 
+def test_status_total_says_how_each_missing_run_was_priced():
+    from sweeps.spec import build_config
+    from sweeps.status import RunState
+    runs = [RunState("sac", "Hopper-v5", s, "missing", None, 600) for s in range(2)]
+    configs = {("sac", "Hopper-v5", s): build_config("sac", "Hopper-v5", s, "paper") for s in range(2)}
+    learning = configs[("sac", "Hopper-v5", 0)].total_steps - configs[("sac", "Hopper-v5", 0)].warmup_steps
+    total = table(runs, {("sac", "Hopper-v5"): learning / 1800.0}, configs).splitlines()[-1]
+    # two runs at half an hour each by the bench's rate, and none by a complete run
+    assert total.endswith("1.00 core-hours left (2 at the bench's rates)")
+
+
 def test_status_columns_line_up_past_a_long_algorithm_name():
     from sweeps.status import RunState
     runs = [RunState("sac", "Hopper-v5", 0, "missing", None, 600),

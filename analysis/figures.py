@@ -206,10 +206,10 @@ def draw_panel(ax, df: pd.DataFrame, env: str, algos: list[str], value: str = "r
         handles.append((line, LABELS.get(algo, algo), counts, env))
     if not handles:
         ax.text(0.5, 0.3, "no runs", transform=ax.transAxes, ha="center", va="center", color="gray")
-    if name_missing and missing:  # never silently absent: the panel names what it has no run of
-        ax.text(0.03, 0.97, not_run_words(missing, env, costs), transform=ax.transAxes, ha="left", va="top",
-                color="dimgray", fontsize=6.5, bbox={"facecolor": "white", "alpha": 0.85, "lw": 0, "pad": 1.5},
-                zorder=5)
+    if name_missing and missing:  # never silently absent: the panel names what it has no run of,
+        # under its axis, where no curve runs
+        ax.annotate(not_run_words(missing, env, costs), (0.0, 0.0), xycoords="axes fraction",
+                    xytext=(0, -30), textcoords="offset points", ha="left", va="top", color="dimgray", fontsize=6.5)
     return handles
 
 

@@ -926,6 +926,8 @@ def test_figures_2_and_4_have_the_papers_five_panels_and_name_what_they_have_not
     assert paths[0].exists()
     fig, ax = plt.subplots()
     figures.draw_panel(ax, df, "Hopper-v5", ["sac", "mbpo"], costs=costs, name_missing=True)
-    assert any("mbpo 6.5" in t.get_text() for t in ax.texts)
+    note = next(t for t in ax.texts if "mbpo 6.5" in t.get_text())
+    fig.canvas.draw()  # the note sits under the axes, where it hides no curve
+    assert note.get_window_extent().y1 < ax.get_window_extent().y0
     figures.draw_panel(ax, df, "Hopper-v5", ["sac"], name_missing=True)
     plt.close(fig)

@@ -26,6 +26,7 @@ import pandas as pd
 from . import forces, stats
 from .claims_families import is_decided, mark_family, primary_family, shown_family, with_budget
 from .claims_plan import FAMILIES, declared, elsewhere, families, read_plan, standing_rows, task_rows
+from .claims_readings import BEGIN as NOISE_BEGIN, END as NOISE_END, noise_readings
 from .claims_registry import CLAIMS, GRID, MIN_RUNS_VERDICT, PROFILE, REPS
 from .claims_rows import per_run
 from .claims_runs import PLATEAU_WORDS, arm_summary, commits_words, run_table
@@ -185,7 +186,8 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
     runs_text = [RUNS_BEGIN, "", f"Every complete run of profile `{PROFILE}` ({PLATEAU_WORDS}; the curves are in the figures):", "",
                  markdown(per_run_rows) if not per_run_rows.empty else "(none)", *other_tables, "", RUNS_END]
     return {"answer": answer_section(fams, table, plan), "claims": "\n".join(text),
-            "runs": "\n".join(runs_text), "readme": readme_section(fams, table)}, table
+            "runs": "\n".join(runs_text), "readme": readme_section(fams, table),
+            "noise": noise_readings(table, plan)}, table
 
 
 MARKERS = {"answer": (ANSWER_BEGIN, ANSWER_END), "claims": (BEGIN, END), "runs": (RUNS_BEGIN, RUNS_END)}
@@ -221,9 +223,9 @@ def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame) -> str:
 
 
 def write(results: Path, doc: Path, bench: Path | None, command: str = "make claims", plan: dict | None = None,
-          readme: Path | None = None) -> pd.DataFrame:
-    """Replace the generated sections of `doc` (the hand-written text around them is kept), and the
-    evidence bullets of `readme` where it has their markers."""
+          readme: Path | None = None, reproduction: Path | None = None) -> pd.DataFrame:
+    """Replace the generated sections of `doc` (the hand-written text around them is kept), the
+    evidence bullets of `readme` and the noise readings of `reproduction` where they have their markers."""
     if not Path(results).is_dir():
         raise ValueError(f"RESULTS folder '{results}' does not exist; nothing written")
     parts, table = section(results, bench, command, plan)
@@ -239,6 +241,7 @@ def write(results: Path, doc: Path, bench: Path | None, command: str = "make cla
         page = put_marked(page, begin, end, parts[name])
     write_atomic(doc, page)
     update_marked(readme, README_BEGIN, README_END, parts["readme"])
+    update_marked(reproduction, NOISE_BEGIN, NOISE_END, parts["noise"])
     return table
 
 
@@ -248,9 +251,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--doc", default="docs/CLAIMS.md")
     parser.add_argument("--bench", default="docs/BENCHMARKS.json")
     parser.add_argument("--readme", default="README.md", help="whose evidence bullets to rewrite")
+    parser.add_argument("--reproduction", default="docs/REPRODUCTION.md", help="whose noise readings to rewrite")
     args = parser.parse_args(argv)
     table = exit_on_bad_input(write, Path(args.results), Path(args.doc), Path(args.bench), "make claims", None,
-                              Path(args.readme))
+                              Path(args.readme), Path(args.reproduction))
     print(f"wrote {args.doc}: {len(table)} rows")
 
 

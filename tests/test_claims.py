@@ -419,8 +419,12 @@ def test_the_claims_page_is_what_make_claims_writes_and_its_prose_quotes_only_th
     readme = tmp_path / "README.md"
     shutil.copy(ROOT / "README.md", readme)
     monkeypatch.chdir(ROOT)  # the page names the record as make claims does, by its relative path
-    claims.write(Path("docs/evidence"), copy, Path("docs/BENCHMARKS.json"), readme=readme)
+    reproduction = tmp_path / "REPRODUCTION.md"
+    shutil.copy(ROOT / "docs" / "REPRODUCTION.md", reproduction)
+    claims.write(Path("docs/evidence"), copy, Path("docs/BENCHMARKS.json"), readme=readme, reproduction=reproduction)
     assert readme.read_text() == (ROOT / "README.md").read_text(), "README's evidence bullets are stale: make claims"
+    assert reproduction.read_text() == (ROOT / "docs" / "REPRODUCTION.md").read_text(), \
+        "docs/REPRODUCTION.md's noise readings are stale: make claims"
     import subprocess
     shallow = subprocess.run(["git", "rev-parse", "--is-shallow-repository"], cwd=ROOT, capture_output=True,
                              text=True).stdout.strip() != "false"
@@ -608,3 +612,37 @@ def test_the_tidy_table_is_the_pages_table_from_anywhere(tmp_path, monkeypatch):
     table = claims.tidy()
     assert len(table) > 0
     pd.testing.assert_frame_equal(table, page_table)
+
+
+def test_the_noise_readings_quote_each_policys_rows_and_name_what_is_not_run():
+    """docs/REPRODUCTION.md's noise block: claim 1 under each reading and claim N per arm, from the
+    claims table's own rows; a pair with no rows reads "not run yet"."""
+    from analysis.claims_readings import noise_readings, reading_pairs
+    plan = {"secondary": [{"claim": "1", "task": "HalfCheetah-v5", "arms": ["m-var", "s-var"]},
+                          {"claim": "1", "task": "HalfCheetah-v5", "arms": ["m", "s"], "profile": "evidence-300k"},
+                          {"claim": "1", "task": "HalfCheetah-v5", "arms": ["q-var", "r-var"]},
+                          {"claim": "N", "task": "HalfCheetah-v5", "arms": ["q-var", "q"]},
+                          {"claim": "N", "task": "HalfCheetah-v5", "arms": ["r-var", "r"]}],
+            "exploratory": [{"claim": "N", "arms": ["m-var", "m"]}, {"claim": "N", "arms": ["s-var", "s"]}]}
+    assert reading_pairs(plan) == [("HalfCheetah-v5", ("m-var", "s-var"), ("m", "s")),
+                                   ("HalfCheetah-v5", ("q-var", "r-var"), ("q", "r"))]
+
+    def row(family, claim, arms, final, test, verdict, budget="100k steps"):
+        return {"family": family, "claim": claim, "task": "HalfCheetah-v5", "arms (complete runs)": arms,
+                "budget": budget, "final return": final, "test (fixes the verdict)": test, "verdict": verdict}
+    table = pd.DataFrame([
+        row("primary (Holm, 1 tests)", "1. MAVE above", "m - s (5 / 5)", "1 vs 9: -8 [-9, -7]",
+            "Welch [-10, -6]; p 0.001, Holm p 0.001", "contradicted at 100k steps"),
+        row("secondary (exploratory)", "1. MAVE above", "m - s (3 / 3)", "2 vs 7: -5 [-6, -4]",
+            "Welch [-7, -3]", "contradicted at 300k steps", budget="300k steps"),
+        row("secondary (exploratory)", "1. MAVE above", "m-var - s-var (4 / 5)", "3 vs 8: -5 [-6, -4]",
+            "Welch [-8, -2]", "contradicted at 100k steps"),
+        row("secondary (exploratory)", "N. moves s", "s-var - s (5 / 5)", "8 vs 9: -1 [-3, 1]",
+            "Welch [-4, 2]", "not shown to move it")])
+    text = noise_readings(table, plan)
+    first, second = [line for line in text.splitlines() if line.startswith("- ")]
+    assert "as a std, 1 vs 9: -8 [-9, -7]; Welch [-10, -6]: contradicted at 100k steps (5 / 5 runs)" in first
+    assert "300k" not in first  # the record's budget only, never a longer profile's row
+    assert "(`m-var` against `s-var`), 3 vs 8: -5 [-6, -4]; Welch [-8, -2]: contradicted at 100k steps (4 / 5 runs)" in first
+    assert "moves `s`: 8 vs 9: -1 [-3, 1]; Welch [-4, 2]: not shown to move it (5 / 5 runs); `m`: not run yet." in first
+    assert second.count("not run yet") == 4

@@ -7,6 +7,7 @@ import pandas as pd
 
 from . import stats
 from .claims_registry import DECIDED, Claim, MIN_RUNS_VERDICT, OFFLINE_TOLERANCE, PAPER_BUDGET, REPS, Verdict
+from .pages import steps_words
 
 
 def per_run(df: pd.DataFrame) -> pd.DataFrame:
@@ -86,7 +87,7 @@ def fmt(point: float, lo: float, hi: float) -> str:
 
 def budget_words(runs: pd.DataFrame) -> str:
     steps = runs["last_step"]
-    return "no runs" if steps.empty else f"{steps.max() / 1000:g}k steps"
+    return "no runs" if steps.empty else steps_words(steps.max())
 
 
 def row(claim: Claim, env: str, arms: str, seeds: str, budget: str, final: str, auc: str, kind: Verdict,

@@ -21,6 +21,8 @@ from matplotlib.ticker import FuncFormatter, MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from .pages import steps_words  # noqa: E402
+
 TASKS = ["Ant-v5", "HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Humanoid-v5"]
 # both readings of k (docs/REPRODUCTION.md 1): k = t/T1 (mave-lin*) solid, the literal 1 - eta^t (mave*) dashed
 FIGURE2 = ["mave-lin", "mave", "mave-lin-offline", "mave-offline", "sac", "td3", "brac", "mbpo"]
@@ -338,7 +340,7 @@ def evidence_figures(df: pd.DataFrame, out: Path, profile: str = "evidence", smo
     """The evidence profile's figures: Figure 2's layout over its arms, the probes of MAVE's
     plateau, Figure 4 and the mechanism with both policies; `costs` words the curves not run."""
     words = t1_words(df)
-    budget = f"{int(df['step'].max()) // 1000}k steps" if not df.empty else "its budget"
+    budget = steps_words(df["step"].max()) if not df.empty else "its budget"
     return (return_figure(df, EVIDENCE_FIGURE2, f"Figure 2's layout at {budget} ({profile} profile)\n{words}",
                           out, "figure2", profile, smooth, five=True, costs=costs)
             + return_figure(df, EVIDENCE_PROBES, f"MAVE's plateau at k = 1: the policy, a slow k, noise on a_bar, the noise's reading "

@@ -20,6 +20,11 @@ def markdown(df: pd.DataFrame, digits: int = 1) -> str:
     return "\n".join(lines)
 
 
+def steps_words(steps: float) -> str:
+    """A budget in words: "100k steps", "1M steps", "1.5M steps"."""
+    return f"{steps / 1e6:g}M steps" if steps >= 1e6 else f"{steps / 1000:g}k steps"
+
+
 def put_marked(text: str, begin: str, end: str, section: str) -> str:
     """`text` with `section` (which starts with `begin` and ends with `end`) in place of its marked
     part, or appended where it has none."""

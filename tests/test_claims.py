@@ -646,3 +646,9 @@ def test_the_noise_readings_quote_each_policys_rows_and_name_what_is_not_run():
     assert "(`m-var` against `s-var`), 3 vs 8: -5 [-6, -4]; Welch [-8, -2]: contradicted at 100k steps (4 / 5 runs)" in first
     assert "moves `s`: 8 vs 9: -1 [-3, 1]; Welch [-4, 2]: not shown to move it (5 / 5 runs); `m`: not run yet." in first
     assert second.count("not run yet") == 4
+
+
+def test_a_budget_reads_in_thousands_then_millions():
+    from analysis.pages import steps_words
+    assert [steps_words(n) for n in (30000, 100000, 300000, 1000000, 1500000, 3000000)] == \
+        ["30k steps", "100k steps", "300k steps", "1M steps", "1.5M steps", "3M steps"]

@@ -19,6 +19,8 @@ def reading_pairs(plan: dict) -> list[tuple[str, tuple[str, str], tuple[str, str
 
 def row_words(table: pd.DataFrame, claim: str, task: str, arms: tuple[str, str], budget: str) -> str:
     """A row's final return, test and verdict, or "not run yet" where the table has no such row."""
+    if table.empty:
+        return "not run yet"
     rows = table[table["claim"].str.startswith(f"{claim}.") & (table["task"] == task) & (table["budget"] == budget)
                  & table["arms (complete runs)"].str.startswith(f"{arms[0]} - {arms[1]} (")]
     if rows.empty:
@@ -37,8 +39,8 @@ def noise_readings(table: pd.DataFrame, plan: dict) -> str:
              f"final return at {budget or 'the record budget'}, MAVE - SAC or variance - std, the bootstrap "
              "interval, then Welch's test, which fixes the verdict):"]
     for task, (mave_v, sac_v), (mave, sac) in reading_pairs(plan):
-        words = (lambda claim, arms: row_words(table, claim, task, arms, budget)) if not table.empty \
-            else (lambda claim, arms: "not run yet")
+        def words(claim: str, arms: tuple[str, str]) -> str:
+            return row_words(table, claim, task, arms, budget)
         lines.append(f"- {task}, `{mave}` against `{sac}`: as a std, {words('1', (mave, sac))}; as a variance "
                      f"(`{mave_v}` against `{sac_v}`), {words('1', (mave_v, sac_v))}. The variance reading "
                      f"moves `{sac}`: {words('N', (sac_v, sac))}; `{mave}`: {words('N', (mave_v, mave))}.")

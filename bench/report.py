@@ -127,8 +127,8 @@ def interval(ratio: float, ours: dict, ref: dict) -> tuple[float, float]:
 def judged(ours: dict, ref: dict) -> tuple[float, float | None, str, str]:
     """A row's ratio (ours / reference in steps/s), the least ratio asked of it (None:
     no goal), how the goal is put, and the verdict ("" without a goal): "met" where the ratio's
-    `interval` lies at or above the goal,
-    "**not met**" where it lies below, and "unsettled" with the interval where it holds the goal."""
+    `interval` lies at or above the goal, "**not met**" where it lies below, and "unsettled" with
+    the interval where it holds the goal."""
     _, _, need, put = next(p for p in PAIRS if p[:2] == (ours["algo"], ref["algo"]))
     ratio = ours["sps"] / ref["sps"]
     if need is None:

@@ -62,8 +62,9 @@ def render(pairs: list[tuple[dict, dict]], evals: list[dict], args, loading: dic
              f"Training throughput: {args.warmup} warm-up steps, then twice {args.steps} steps, timed over "
              "the second (the first pays for compiling), one run at a time, each in a fresh process pinned to one "
              "core (one torch thread; SBX's XLA single-threaded); each "
-             f"algorithm of a row ran {args.repeats} times, alternating with the other, and steps/s is their "
-             "mean (the runs in brackets). Ours run the paper profile, whose update is compiled whole "
+             "algorithm of a row ran several times, alternating with the other, and steps/s is their "
+             f"mean (the runs in brackets: {args.repeats} a side in the last run, as many as it had in a row kept "
+             "from an earlier one). Ours run the paper profile, whose update is compiled whole "
              "(`compile=default`); `sac-eager` is the same sac with `compile=off`.", "",
              "| task | ours | steps/s | against | steps/s | ratio | asked | | CPU kind | measured |",
              "|---|---|---:|---|---:|---:|---:|---|---|---|"]

@@ -453,3 +453,13 @@ def test_mave_bench_passes_its_options_on(monkeypatch):
     main(["bench", "--tasks", "Hopper-v5", "--repeats", "4", "--algos", "sac-ref"])
     main(["bench"])
     assert seen == [["--tasks", "Hopper-v5", "--repeats", "4", "--algos", "sac-ref"], []]
+
+
+def test_the_header_names_the_last_runs_repeats_and_not_every_rows():
+    """A row kept from an earlier bench run may have had other repeats: the header says how many the
+    last run had, and each row's brackets carry its own."""
+    kept = ({"algo": "sac-ref", "env": "Hopper-v5", "sps": 130.0, "runs": [129.0, 131.0]},
+            {"algo": "sbx-sac-ref", "env": "Hopper-v5", "sps": 125.0, "runs": [124.0, 126.0]})
+    text = render([kept], [], Namespace(warmup=5000, steps=500, repeats=4))
+    assert "ran 4 times" not in text and "4 a side in the last run" in text
+    assert "| Hopper-v5 | sac-ref | 130.0 (129.0, 131.0) | sbx-sac-ref | 125.0 (124.0, 126.0) |" in text

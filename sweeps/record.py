@@ -9,6 +9,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from . import spec
 from .verbs import train, train_readings
 
 
@@ -31,13 +32,17 @@ def claims(args) -> None:
 
 def price_unrun_curves(record: str, profile: str) -> None:
     """<record>/<profile>/plan_costs.csv: one run's core-hours per (algorithm, task) of Figures 2
-    and 4, from make bench's record, for the figures' notes on the curves they have no run of."""
-    from . import cost, runner
+    and 4 and the evidence grid, from make bench's record, for the figures' notes on the curves they
+    have no run of: every algorithm on every task of its grid, an arm the grid keeps to some tasks
+    (`seeds_of`) included, since its panel on the others names it too."""
+    from . import cost
 
     rates = cost.recorded_rates()
-    for grid in ("figure2", "ablations"):
-        p = runner.plan(grid, profile, "0", None, None, [], Path(record))
-        cost.write_costs(Path(record) / profile / "plan_costs.csv", cost.run_costs(list(p.configs.values()), rates))
+    for grid in ("figure2", "ablations", "evidence"):
+        table = spec.load_grid(grid)
+        configs = [spec.build_config(a, t, 0, profile) for a in table["algos"] if a in spec.algorithms()
+                   for t in table["tasks"]]
+        cost.write_costs(Path(record) / profile / "plan_costs.csv", cost.run_costs(configs, rates))
 
 
 def evidence(args) -> None:

@@ -44,7 +44,11 @@ def test_mave_evidence_copies_the_record_prices_what_is_missing_and_draws(tmp_pa
         main(["evidence", "--results", str(results), "--record", str(kept), "--record-figures", str(drawn)])
     assert end.value.code == 0
     assert sorted(p.name for p in (kept / "evidence" / "sac" / "Hopper-v5").iterdir()) == ["seed_0", "seed_1", "seed_2"]
-    assert (kept / "evidence" / "plan_costs.csv").exists()
+    from analysis.load import read_costs
+    costs = read_costs(kept, "evidence")
+    # every curve of the evidence figures on every task, those the grid keeps to Hopper-v5 included
+    for algo in ("mbpo", "mave-offline-mid", "sac-offline-mid", "sac-ref", "mave-lin-q", "td3"):
+        assert all((algo, t) in costs for t in ("Ant-v5", "Walker2d-v5", "Humanoid-v5")), algo
     assert (drawn / "evidence" / "figure2.png").exists() and pages == [str(kept)]
 
 

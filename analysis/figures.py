@@ -21,7 +21,7 @@ from matplotlib.ticker import FuncFormatter, MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from .pages import steps_words  # noqa: E402
+from .pages import hours_words, steps_words  # noqa: E402
 
 TASKS = ["Ant-v5", "HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Humanoid-v5"]
 # both readings of k (docs/REPRODUCTION.md 1): k = t/T1 (mave-lin*) solid, the literal 1 - eta^t (mave*) dashed
@@ -141,7 +141,7 @@ def not_run_words(algos: list[str], env: str, costs: dict[tuple[str, str], float
     plan where the record has them: "not run (core-hours a run by make plan): mbpo 7, td3 0.13, sac-ref",
     wrapped to the panel."""
     costs = costs or {}
-    names = [a + (f" {costs[(a, env)]:.2g}" if (a, env) in costs else "") for a in algos]
+    names = [a + (f" {hours_words(costs[(a, env)])}" if (a, env) in costs else "") for a in algos]
     head = "not run (core-hours a run by make plan): " if any((a, env) in costs for a in algos) else "not run: "
     return textwrap.fill(head + ", ".join(names), width) if names else ""
 

@@ -921,6 +921,8 @@ def test_figures_2_and_4_have_the_papers_five_panels_and_name_what_they_have_not
     words = figures.not_run_words(["td3", "mbpo"], "Hopper-v5", costs)
     assert words.replace("\n", " ") == "not run (core-hours a run by make plan): td3, mbpo 6.5"
     assert figures.not_run_words(["td3"], "Ant-v5", costs) == "not run: td3"
+    # a price of a hundred core-hours or more reads whole, not as 1.3e+02
+    assert figures.not_run_words(["mbpo"], "Ant-v5", {("mbpo", "Ant-v5"): 125.3}).endswith("mbpo 125")
     import matplotlib.pyplot as plt
     paths = figures.figure2(df, tmp_path / "fig", "evidence", costs=costs)
     assert paths[0].exists()

@@ -216,7 +216,7 @@ def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame) -> str:
                          f"({r['runs']} runs): {r['verdict']}.")
     decided = table[(table["family"] == "secondary (exploratory)") & is_decided(table)]
     words = [decided_words(r) for _, r in decided.iterrows()]
-    lines.append(f"- Secondary rows decided (exploratory, uncorrected): {len(decided)}"
+    lines.append(f"- {len(decided)} secondary {'row' if len(decided) == 1 else 'rows'} decided (exploratory, uncorrected)"
                  + (": " + "; ".join(words) if words else "") + ".")
     lines.append(README_END)
     return "\n".join(lines)

@@ -459,7 +459,8 @@ def test_a_planned_comparison_at_another_budget_reads_its_own_profile(tmp_path):
     row = table[table["claim"].str.endswith("profile evidence-300k")].iloc[0]
     assert row["final return"].startswith("6010 vs 5020") and row["verdict"] == "reproduced at 300k steps"
     # the README's list of decided secondary rows tells this row from the 100k one by its budget and arms
-    assert "claim 1 on HalfCheetah-v5 (mave-lin - sac): reproduced at 300k steps" in readme.read_text()
+    assert "- 1 secondary row decided (exploratory, uncorrected): claim 1 on HalfCheetah-v5 (mave-lin - sac): " \
+        "reproduced at 300k steps" in readme.read_text()
     assert row["budget"] == "300k steps"
     assert row["family"] == "secondary (exploratory)" and "Holm" not in row["test (fixes the verdict)"]
     short = table[(table["task"] == "HalfCheetah-v5") & table["claim"].str.startswith("1. ")

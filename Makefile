@@ -80,10 +80,10 @@ $(VENV)/.bench-installed: $(VENV)/.installed
 	@touch $@
 
 test: install
-	$(PY) -m pytest -n 2 -q
+	$(PY) -m pytest -n 2 --dist worksteal -q
 
 test-fast: install
-	$(PY) -m pytest -n 2 -q -m "not slow"
+	$(PY) -m pytest -n 2 --dist worksteal -q -m "not slow"
 
 # figure2-ref: MAVE against the baselines as their authors published them (sweeps/grids/figure2-ref.yaml)
 figure2 ablations figure2-ref: install

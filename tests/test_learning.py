@@ -29,18 +29,25 @@ def final_returns(folder, n=3):
     return rows, sum(float(r["return_mean"]) for r in rows[-n:]) / n
 
 
-# compile=default: the whole update compiled must learn as eager does (tests/test_speed.py compares them)
+# compile=default: the whole update compiled must learn as eager does (tests/test_speed.py compares them).
+# Each backend of the products learns; on oneDNN the compiled update, the one `auto` gives a run. The eager
+# update on oneDNN is held to MKL's by its products' values and gradients (tests/test_products.py) and to
+# its recorded numbers (tests/test_numbers.py), so it has no learning run of its own (two would add a
+# minute and a half to the suite).
+BACKENDS = [("off", "mkl"), ("default", "mkl"), ("default", "onednn")]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("compile,matmul", [("off", "mkl"), ("default", "mkl"), ("off", "onednn"), ("default", "onednn")])
+@pytest.mark.parametrize("compile,matmul", BACKENDS)
 def test_sac_learns_pendulum(tmp_path, compile, matmul):
-    sets = SETS + [f"compile={compile}", f"matmul={matmul}"]  # each backend of the products learns
+    sets = SETS + [f"compile={compile}", f"matmul={matmul}"]
     rows, final = final_returns(run_one("sac", "Pendulum-v1", 0, "smoke", 6000, sets, tmp_path))
     assert float(rows[0]["return_mean"]) < -1000
     assert final > -600
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("compile,matmul", [("off", "mkl"), ("default", "mkl"), ("off", "onednn"), ("default", "onednn")])
+@pytest.mark.parametrize("compile,matmul", BACKENDS)
 def test_mave_learns_pendulum_through_the_model_target(tmp_path, compile, matmul):
     sets = SETS + ["t1=2000", "std_bound=clamp", f"compile={compile}", f"matmul={matmul}"]
     rows, final = final_returns(run_one("mave-lin", "Pendulum-v1", 0, "smoke", 6000, sets, tmp_path))

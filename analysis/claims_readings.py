@@ -2,6 +2,8 @@
 Table 1's "var 0.2", from the claims table's rows (claim 1 under each reading, claim N per arm)."""
 from __future__ import annotations
 
+import functools
+
 import pandas as pd
 
 BEGIN, END = "<!-- noise-readings:begin -->", "<!-- noise-readings:end -->"
@@ -12,9 +14,14 @@ def reading_pairs(plan: dict) -> list[tuple[str, tuple[str, str], tuple[str, str
     of the grid whose two arms each have a claim-N comparison against their std-0.2 arm."""
     moved = {c["arms"][0]: c["arms"][1] for c in plan.get("secondary", []) + plan.get("exploratory", [])
              if str(c.get("claim")) == "N"}
-    return [(c["task"], (mave, sac), (moved[mave], moved[sac]))
-            for c in plan.get("secondary", []) if str(c.get("claim")) == "1" and c.get("task")
-            and not c.get("profile") for mave, sac in [c["arms"]] if mave in moved and sac in moved]
+    pairs = []
+    for c in plan.get("secondary", []):
+        if str(c.get("claim")) != "1" or not c.get("task") or c.get("profile"):
+            continue
+        mave, sac = c["arms"]
+        if mave in moved and sac in moved:
+            pairs.append((c["task"], (mave, sac), (moved[mave], moved[sac])))
+    return pairs
 
 
 def row_words(table: pd.DataFrame, claim: str, task: str, arms: tuple[str, str], budget: str) -> str:
@@ -38,11 +45,10 @@ def noise_readings(table: pd.DataFrame, plan: dict) -> str:
     lines = [BEGIN, f"What the runs show under each reading (`make claims` writes this from docs/CLAIMS.md's rows: "
              f"final return at {budget or 'the record budget'}, MAVE - SAC or variance - std, the bootstrap "
              "interval, then Welch's test, which fixes the verdict):"]
+    words = functools.partial(row_words, table, budget=budget)
     for task, (mave_v, sac_v), (mave, sac) in reading_pairs(plan):
-        def words(claim: str, arms: tuple[str, str]) -> str:
-            return row_words(table, claim, task, arms, budget)
-        lines.append(f"- {task}, `{mave}` against `{sac}`: as a std, {words('1', (mave, sac))}; as a variance "
-                     f"(`{mave_v}` against `{sac_v}`), {words('1', (mave_v, sac_v))}. The variance reading "
-                     f"moves `{sac}`: {words('N', (sac_v, sac))}; `{mave}`: {words('N', (mave_v, mave))}.")
+        lines.append(f"- {task}, `{mave}` against `{sac}`: as a std, {words('1', task, (mave, sac))}; as a variance "
+                     f"(`{mave_v}` against `{sac_v}`), {words('1', task, (mave_v, sac_v))}. The variance reading "
+                     f"moves `{sac}`: {words('N', task, (sac_v, sac))}; `{mave}`: {words('N', task, (mave_v, mave))}.")
     lines.append(END)
     return "\n".join(lines)

@@ -37,11 +37,10 @@ def price_unrun_curves(record: str, profile: str) -> None:
     (`seeds_of`) included, since its panel on the others names it too."""
     from . import cost
 
-    rates = cost.recorded_rates()
+    rates, known = cost.recorded_rates(), spec.algorithms()
     for grid in ("figure2", "ablations", "evidence"):
         table = spec.load_grid(grid)
-        configs = [spec.build_config(a, t, 0, profile) for a in table["algos"] if a in spec.algorithms()
-                   for t in table["tasks"]]
+        configs = [spec.build_config(a, t, 0, profile) for a in table["algos"] if a in known for t in table["tasks"]]
         cost.write_costs(Path(record) / profile / "plan_costs.csv", cost.run_costs(configs, rates))
 
 

@@ -24,14 +24,14 @@ import numpy as np
 import pandas as pd
 
 from . import forces, stats
-from .claims_families import is_decided, mark_family, primary_family, shown_family, with_budget
+from .claims_families import family_budget, is_decided, mark_family, primary_family, shown_family, with_budget
 from .claims_plan import FAMILIES, declared, elsewhere, families, read_plan, standing_rows, task_rows
 from .claims_readings import BEGIN as NOISE_BEGIN, END as NOISE_END, noise_readings
 from .claims_registry import CLAIMS, GRID, MIN_RUNS_VERDICT, PROFILE, REPS
 from .claims_rows import per_run
 from .claims_runs import PLATEAU_WORDS, arm_summary, commits_words, run_table
 from .load import complete_runs, load_runs, versions_words
-from .pages import markdown, put_marked, update_marked, write_atomic
+from .pages import markdown, put_marked, steps_words, update_marked, write_atomic
 from .report import exit_on_bad_input
 
 
@@ -70,7 +70,9 @@ def family_words(key: str, spec: dict, family: pd.DataFrame) -> str:
     head = ("**Does MAVE beat SAC?** The primary comparison" if key == FAMILIES[0] else
             f"**And on {', '.join(tasks[:-1])} and {tasks[-1]}?** The second primary comparison" if len(tasks) > 1 else
             f"**And on {tasks[0]}?** The second primary comparison")
-    words = (f"{head}{fixed}: MAVE's final return against SAC's per task and policy at 100k steps, Welch's test, "
+    budget = family_budget(family)
+    words = (f"{head}{fixed}: MAVE's final return against SAC's per task and policy{' at ' + budget if budget else ''}, "
+             "Welch's test, "
              f"Holm-corrected over its {len(family)} tests at a family-wise {level:.0%}")
     if spec.get("detectable_sd"):
         words += (f"; at {spec['runs_per_arm']} runs an arm it finds, with 80% power at Holm's smallest level, a "
@@ -79,7 +81,19 @@ def family_words(key: str, spec: dict, family: pd.DataFrame) -> str:
     return words + "."
 
 
-def answer_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dict) -> str:
+def longest_words(profiles: dict[str, pd.DataFrame]) -> str:
+    """How far the record's longest complete runs went, which profile holds them and how many there
+    are (`profiles`: per_run of each profile's complete runs), for the page's last word on late training."""
+    reach = {name: runs["last_step"].max() for name, runs in profiles.items() if not runs.empty}
+    if not reach:
+        return "no run of this record has it"
+    name = max(reach, key=reach.get)
+    runs = profiles[name]
+    return (f"the record's longest runs reach {steps_words(reach[name])} (profile `{name}`: {len(runs)} complete "
+            f"{'run' if len(runs) == 1 else 'runs'} on {', '.join(sorted(runs['env'].unique()))}; its rows say what they lack)")
+
+
+def answer_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dict, longest: str) -> str:
     """The page's first screen: each primary family's verdicts, what else is decided, what would
     decide the rest."""
     decided = table[(table["family"] == "secondary (exploratory)")
@@ -100,7 +114,7 @@ def answer_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dic
         shown = f"final return {r['final return']} (bootstrap, decides nothing)" if test else r["final return"]
         lines.append(f"- {r['claim']}, {r['task']}: {r['arms (complete runs)']}: {test}{shown}: {r['verdict']}")
     lines += ["", "**What would decide the rest**: the primary rows' last column; a claim about late training that "
-              "stays open here needs the paper's budget (1M-3M steps), which no run of this record has.", "",
+              f"stays open here needs the paper's budget (1M-3M steps): {longest}.", "",
               ANSWER_END]
     return "\n".join(lines)
 
@@ -185,7 +199,8 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
             markdown(bounds) if not bounds.empty else "(none)", "", END]
     runs_text = [RUNS_BEGIN, "", f"Every complete run of profile `{PROFILE}` ({PLATEAU_WORDS}; the curves are in the figures):", "",
                  markdown(per_run_rows) if not per_run_rows.empty else "(none)", *other_tables, "", RUNS_END]
-    return {"answer": answer_section(fams, table, plan), "claims": "\n".join(text),
+    longest = longest_words({PROFILE: runs, **other})
+    return {"answer": answer_section(fams, table, plan, longest), "claims": "\n".join(text),
             "runs": "\n".join(runs_text), "readme": readme_section(fams, table),
             "noise": noise_readings(table, plan)}, table
 
@@ -206,8 +221,10 @@ def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame) -> str:
     lines = [README_BEGIN]
     for key, family in fams.items():
         which = "the primary comparison" if key == FAMILIES[0] else "the second primary comparison"
-        lines.append(("**Does MAVE beat SAC?** At 100k steps, " if key == FAMILIES[0] else "At 100k steps, ")
-                     + f"{which} of [docs/CLAIMS.md](docs/CLAIMS.md) (Welch's test, Holm-corrected over its "
+        budget = family_budget(family)
+        head = (f"At {budget}, " if budget else "") + which
+        lines.append(("**Does MAVE beat SAC?** " if key == FAMILIES[0] else "") + head[:1].upper() + head[1:]
+                     + " of [docs/CLAIMS.md](docs/CLAIMS.md) (Welch's test, Holm-corrected over its "
                      f"{len(family)} rows):")
         for _, r in family.iterrows():
             mave, sac = r["MAVE's mean"], r["SAC's mean"]

@@ -44,7 +44,7 @@ def primary_family(runs: pd.DataFrame, plan: dict | None, key: str = "primary") 
     adjusted = stats.holm([r["p"] for r in rows])
     for r, p in zip(rows, adjusted):
         x, y, want = r.pop("_x"), r.pop("_y"), r.pop("_planned")
-        budget = r.pop("_budget")
+        budget = r["_budget"]  # kept (hidden) for the family's heading
         r["Holm p"] = p
         if min(len(x), len(y)) < MIN_RUNS_VERDICT:
             r["verdict kind"] = Verdict.TOO_FEW
@@ -112,6 +112,13 @@ def with_budget(verdict: str, budget: str) -> str:
     return verdict
 
 
+def family_budget(family: pd.DataFrame) -> str:
+    """The budget a family's runs were trained to ("100k steps"), from its rows that have runs; ""
+    before any has, and every budget named where its rows differ."""
+    budgets = [b for b in dict.fromkeys(family.get("_budget", [])) if b != "no runs"]
+    return " and ".join(budgets)
+
+
 def is_decided(table: pd.DataFrame) -> pd.Series:
     """Which rows reproduce or contradict their claim: their verdict's kind, as the test set it."""
     return table["verdict kind"].isin(DECIDED)
@@ -119,7 +126,7 @@ def is_decided(table: pd.DataFrame) -> pd.Series:
 
 def shown_family(family: pd.DataFrame) -> pd.DataFrame:
     """A family's table as the page prints it (its verdicts in words)."""
-    shown = family.drop(columns="verdict kind", errors="ignore")
+    shown = family.drop(columns=["verdict kind", *(c for c in family if c.startswith("_"))], errors="ignore")
     if not shown.empty:
         shown["Welch 95%"] = shown["Welch 95%"].map(lambda t: "" if np.isnan(t[0]) else f"[{t[0]:.0f}, {t[1]:.0f}]")
         for col in ("MAVE's mean", "SAC's mean", "difference"):

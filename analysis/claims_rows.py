@@ -66,7 +66,9 @@ def verdict(claim: Claim, direction: int, lo: float, hi: float) -> Verdict:
 
 def decided_by(claim: Claim, result: Verdict) -> str:
     """The budget that decides a row: this one where the test decided it, the paper's where a claim
-    about late training is left open."""
+    about late training is left open, more runs where an arm has too few to test."""
+    if result == Verdict.TOO_FEW:
+        return f"{MIN_RUNS_VERDICT} complete runs an arm at this budget"
     if not claim.late:
         return "this budget"
     if result in DECIDED:

@@ -60,6 +60,8 @@ def test_claims_table_verdicts(tmp_path):
     assert find(table, "2.", "spread mave-lin - sac")["decided by"] == claims_registry.PAPER_BUDGET
     assert find(table, "4.", "td3 - mave-lin")["verdict"] == "contradicted at 10k steps"  # TD3 is the best here
     assert find(table, "1.", "mave-lin - brac")["verdict"].startswith("undecided: too few runs (brac 2")
+    # what a row with too few runs lacks is runs at its budget, not the paper's budget
+    assert find(table, "1.", "mave-lin - brac")["decided by"] == "3 complete runs an arm at this budget"
     assert find(table, "1.", "mave-lin - mbpo")["verdict"].startswith("undecided: too few runs (mbpo 0")
     assert find(table, "5.", "mave-offline-mid")["verdict"] == "contradicted at 10k steps"  # it lost half off-line
     assert find(table, "7.", "bias size mave-lin - sac")["verdict"] == "reproduced at 10k steps"  # sac overestimates, mave-lin less
@@ -462,6 +464,11 @@ def test_a_planned_comparison_at_another_budget_reads_its_own_profile(tmp_path):
     assert "- 1 secondary row decided (exploratory, uncorrected): claim 1 on HalfCheetah-v5 (mave-lin - sac): " \
         "reproduced at 300k steps" in readme.read_text()
     assert row["budget"] == "300k steps"
+    # the family's heading names its own runs' budget, and the last word on late training the record's longest runs
+    text = (tmp_path / "CLAIMS.md").read_text()
+    assert "**Does MAVE beat SAC?** At 10k steps, the primary comparison" in readme.read_text()
+    assert "MAVE's final return against SAC's per task and policy at 10k steps, Welch's test" in text
+    assert "the record's longest runs reach 300k steps (profile `evidence-300k`: 6 complete runs on HalfCheetah-v5;" in text
     assert row["family"] == "secondary (exploratory)" and "Holm" not in row["test (fixes the verdict)"]
     short = table[(table["task"] == "HalfCheetah-v5") & table["claim"].str.startswith("1. ")
                   & ~table["claim"].str.contains("evidence-300k") & table["arms (complete runs)"].str.startswith("mave-lin - sac")]

@@ -28,7 +28,7 @@ from .claims_families import family_budget, is_decided, mark_family, primary_fam
 from .claims_plan import FAMILIES, declared, elsewhere, families, read_plan, standing_rows, task_rows
 from .claims_readings import BEGIN as NOISE_BEGIN, END as NOISE_END, noise_readings
 from .claims_registry import CLAIMS, GRID, MIN_RUNS_VERDICT, PROFILE, REPS
-from .claims_rows import per_run
+from .claims_rows import budget_words, per_run, values
 from .claims_runs import PLATEAU_WORDS, arm_summary, commits_words, run_table
 from .load import complete_runs, load_runs, versions_words
 from .pages import markdown, put_marked, steps_words, update_marked, write_atomic
@@ -201,7 +201,7 @@ def section(results: Path, bench_path: Path | None, command: str, plan: dict | N
                  markdown(per_run_rows) if not per_run_rows.empty else "(none)", *other_tables, "", RUNS_END]
     longest = longest_words({PROFILE: runs, **other})
     return {"answer": answer_section(fams, table, plan, longest), "claims": "\n".join(text),
-            "runs": "\n".join(runs_text), "readme": readme_section(fams, table),
+            "runs": "\n".join(runs_text), "readme": readme_section(fams, table, plan, other),
             "noise": noise_readings(table, plan)}, table
 
 
@@ -216,8 +216,31 @@ def decided_words(r: pd.Series) -> str:
     return f"claim {r['claim'].split('.')[0]} on {r['task']} ({arms}): {r['verdict']}"
 
 
-def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame) -> str:
-    """The README's evidence bullets, from the same tables as the claims page's first screen."""
+def longer_rows(table: pd.DataFrame, plan: dict, other: dict[str, pd.DataFrame]) -> list[tuple[int, str]]:
+    """The planned comparisons at another profile's budget (300k, 1M) that have runs of both arms:
+    each table row's index and its README words, the arms' means beside the verdict, decided or not."""
+    out = []
+    for _, c in declared(plan):
+        if not elsewhere(c) or c["profile"] not in other:
+            continue
+        runs, (a, b), env = other[c["profile"]], c["arms"], c["task"]
+        x, y = values(runs, a, env, "final_return"), values(runs, b, env, "final_return")
+        mine = runs[runs["algo"].isin((a, b)) & (runs["env"] == env)]
+        if not (len(x) and len(y)):
+            continue
+        budget = budget_words(mine)  # the row's key with its task and arms: the budget its runs reached
+        hit = table[(table["task"] == env) & (table["budget"] == budget)
+                    & table["arms (complete runs)"].str.startswith(f"{a} - {b} (")]
+        for i, r in hit.iterrows():
+            out.append((i, f"{env} at {budget}: `{a}` {x.mean():,.0f} against `{b}` {y.mean():,.0f} "
+                           f"({len(x)} / {len(y)} runs): {r['verdict']}"))
+    return out
+
+
+def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dict | None = None,
+                   other: dict[str, pd.DataFrame] | None = None) -> str:
+    """The README's evidence bullets, from the same tables as the claims page's first screen: both
+    primary families, the longer runs' rows whatever their verdict, then the other decided rows."""
     lines = [README_BEGIN]
     for key, family in fams.items():
         which = "the primary comparison" if key == FAMILIES[0] else "the second primary comparison"
@@ -231,10 +254,16 @@ def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame) -> str:
             lines.append(f"- {r['task']}, {r['policy']}: not run yet." if np.isnan(mave) or np.isnan(sac) else
                          f"- {r['task']}, {r['policy']}: `{r['MAVE']}` {mave:,.0f} against `{r['SAC']}` {sac:,.0f} "
                          f"({r['runs']} runs): {r['verdict']}.")
-    decided = table[(table["family"] == "secondary (exploratory)") & is_decided(table)]
+    longer = longer_rows(table, plan or {}, other or {}) if not table.empty else []
+    if longer:
+        lines.append("- Longer runs, MAVE against SAC (secondary, exploratory, uncorrected): "
+                     + "; ".join(words for _, words in longer) + ".")
+    decided = table[(table["family"] == "secondary (exploratory)") & is_decided(table)
+                    & ~table.index.isin([i for i, _ in longer])]
     words = [decided_words(r) for _, r in decided.iterrows()]
-    lines.append(f"- {len(decided)} secondary {'row' if len(decided) == 1 else 'rows'} decided (exploratory, uncorrected)"
-                 + (": " + "; ".join(words) if words else "") + ".")
+    other_word = "other " if longer else ""
+    lines.append(f"- {len(decided)} {other_word}secondary {'row' if len(decided) == 1 else 'rows'} decided "
+                 "(exploratory, uncorrected)" + (": " + "; ".join(words) if words else "") + ".")
     lines.append(README_END)
     return "\n".join(lines)
 

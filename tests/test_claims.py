@@ -460,9 +460,10 @@ def test_a_planned_comparison_at_another_budget_reads_its_own_profile(tmp_path):
     table = claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=PLAN_300K, readme=readme)
     row = table[table["claim"].str.endswith("profile evidence-300k")].iloc[0]
     assert row["final return"].startswith("6010 vs 5020") and row["verdict"] == "reproduced at 300k steps"
-    # the README's list of decided secondary rows tells this row from the 100k one by its budget and arms
-    assert "- 1 secondary row decided (exploratory, uncorrected): claim 1 on HalfCheetah-v5 (mave-lin - sac): " \
-        "reproduced at 300k steps" in readme.read_text()
+    # the README names the longer runs' row by its budget, with its arms' means, apart from the other decided rows
+    assert "- Longer runs, MAVE against SAC (secondary, exploratory, uncorrected): HalfCheetah-v5 at 300k steps: " \
+        "`mave-lin` 6,010 against `sac` 5,020 (3 / 3 runs): reproduced at 300k steps." in readme.read_text()
+    assert "- 0 other secondary rows decided (exploratory, uncorrected)." in readme.read_text()
     assert row["budget"] == "300k steps"
     # the family's heading names its own runs' budget, and the last word on late training the record's longest runs
     text = (tmp_path / "CLAIMS.md").read_text()
@@ -493,6 +494,24 @@ def test_a_planned_comparison_without_its_runs_takes_no_verdict_from_the_primary
     row = table[table["claim"].str.endswith("profile evidence-300k")].iloc[0]
     assert row["family"] == "secondary (exploratory)" and not row["verdict"].startswith("contradicted")
     assert "Holm" not in row["test (fixes the verdict)"] and "(0 / 1)" in row["arms (complete runs)"]
+
+
+def test_the_readme_names_a_longer_pair_before_it_is_decided(tmp_path):
+    """The longer runs' row is in the README's bullets with its arms' means while it has too few runs
+    to test, and not before both of its arms have a complete run."""
+    for seed in range(3):
+        write_run(tmp_path, "mave-lin", "HalfCheetah-v5", seed, STEPS, [100.0 + seed] * 10, profile="evidence")
+        write_run(tmp_path, "sac", "HalfCheetah-v5", seed, STEPS, [3000.0 + seed] * 10, profile="evidence")
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# r\n\n{claims.README_BEGIN}\n{claims.README_END}\n")
+    steps = list(range(30000, 330000, 30000))
+    write_run(tmp_path, "sac", "HalfCheetah-v5", 0, steps, [5000.0] * 10, profile="evidence-300k")
+    claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=PLAN_300K, readme=readme)
+    assert "Longer runs" not in readme.read_text()  # one arm only: nothing to set beside it
+    write_run(tmp_path, "mave-lin", "HalfCheetah-v5", 0, steps, [-2000.0] * 10, profile="evidence-300k")
+    claims.write(tmp_path, tmp_path / "CLAIMS.md", None, plan=PLAN_300K, readme=readme)
+    assert "HalfCheetah-v5 at 300k steps: `mave-lin` -2,000 against `sac` 5,000 (1 / 1 runs): undecided: too few " \
+        "runs (mave-lin 1, sac 1; 3 needed)." in readme.read_text()
 
 
 def test_a_planned_row_on_the_primary_arms_and_profile_stays_secondary(tmp_path):

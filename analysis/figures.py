@@ -257,7 +257,7 @@ def band_words(df: pd.DataFrame, smooth: int) -> str:
     seeds = df.groupby(["algo", "env"])["seed"].nunique()
     lo, hi = (seeds.min(), seeds.max()) if len(seeds) else (0, 0)
     n = f"{lo}" if lo == hi else f"{lo}-{hi}"
-    words = f"mean ± 1 sd over n = {n} seeds (no band where fewer than 2 reached a step)"
+    words = f"mean ± 1 sd over n = {n} {'seed' if hi == 1 else 'seeds'} (no band where fewer than 2 reached a step)"
     return words + (f"; moving average over {smooth} evaluations per seed" if smooth > 1 else "")
 
 

@@ -933,3 +933,13 @@ def test_figures_2_and_4_have_the_papers_five_panels_and_name_what_they_have_not
     assert note.get_window_extent().y1 < ax.get_window_extent().y0
     figures.draw_panel(ax, df, "Hopper-v5", ["sac"], name_missing=True)
     plt.close(fig)
+
+
+def test_a_figures_title_counts_its_seeds():
+    """The band's words give the seeds a curve has, the range where arms differ, in the right number."""
+    one = pd.DataFrame({"algo": ["sac", "mave-lin"], "env": ["HalfCheetah-v5"] * 2, "seed": [0, 0]})
+    assert figures.band_words(one, 1).startswith("mean ± 1 sd over n = 1 seed (no band")
+    more = pd.DataFrame({"algo": ["sac", "sac", "mave-lin", "mave-lin", "mave-lin"], "env": ["Hopper-v5"] * 5,
+                         "seed": [0, 1, 0, 1, 2]})
+    assert figures.band_words(more, 5) == ("mean ± 1 sd over n = 2-3 seeds (no band where fewer than 2 reached "
+                                           "a step); moving average over 5 evaluations per seed")

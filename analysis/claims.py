@@ -237,8 +237,8 @@ def longer_rows(table: pd.DataFrame, plan: dict, other: dict[str, pd.DataFrame])
     return out
 
 
-def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dict | None = None,
-                   other: dict[str, pd.DataFrame] | None = None) -> str:
+def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dict,
+                   other: dict[str, pd.DataFrame]) -> str:
     """The README's evidence bullets, from the same tables as the claims page's first screen: both
     primary families, the longer runs' rows whatever their verdict, then the other decided rows."""
     lines = [README_BEGIN]
@@ -254,7 +254,7 @@ def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dic
             lines.append(f"- {r['task']}, {r['policy']}: not run yet." if np.isnan(mave) or np.isnan(sac) else
                          f"- {r['task']}, {r['policy']}: `{r['MAVE']}` {mave:,.0f} against `{r['SAC']}` {sac:,.0f} "
                          f"({r['runs']} runs): {r['verdict']}.")
-    longer = longer_rows(table, plan or {}, other or {}) if not table.empty else []
+    longer = longer_rows(table, plan, other) if not table.empty else []
     if longer:
         lines.append("- Longer runs, MAVE against SAC (secondary, exploratory, uncorrected): "
                      + "; ".join(words for _, words in longer) + ".")

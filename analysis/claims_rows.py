@@ -220,7 +220,7 @@ def q_bias_claim(claim: Claim, runs: pd.DataFrame, env: str, a: str, b: str) -> 
     short = too_few(**{a: len(x), b: len(y)})
     if short:
         return row(claim, env, f"bias size {a} - {b}", f"{len(x)} / {len(y)}", budget, "", "", Verdict.TOO_FEW,
-                   "this budget", said=short)
+                   decided_by(claim, Verdict.TOO_FEW), said=short)
     lo, hi = stats.welch_ci(np.abs(x), np.abs(y))
     size = "smaller" if hi < 0 else "larger" if lo > 0 else "not shown different"
     sign_a, sign_b = bias_words(x), bias_words(y)

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from analysis import claims, claims_plan, claims_registry, claims_runs
+from analysis import claims, claims_plan, claims_registry, claims_rows, claims_runs
 from synthetic import write_run
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -679,3 +679,13 @@ def test_a_budget_reads_in_thousands_then_millions():
     from analysis.pages import steps_words
     assert [steps_words(n) for n in (30000, 100000, 300000, 1000000, 1500000, 3000000)] == \
         ["30k steps", "100k steps", "300k steps", "1M steps", "1.5M steps", "3M steps"]
+
+
+def test_a_row_with_too_few_runs_is_decided_by_more_runs_whatever_its_claim():
+    """Claim 7's bias rows, like the return rows, say that more runs at this budget decide a row
+    with too few; not 'this budget', which would read as if the runs in had decided it."""
+    runs = pd.DataFrame({"algo": ["mave-lin", "mave-lin", "sac", "sac"], "env": ["Walker2d-v5"] * 4,
+                         "q_bias": [1.0, 2.0, 3.0, 4.0], "last_step": [100000] * 4})
+    r = claims_rows.q_bias_claim(claims_registry.CLAIMS["7"], runs, "Walker2d-v5", "mave-lin", "sac")
+    assert r["verdict"].startswith("undecided: too few runs (mave-lin 2, sac 2")
+    assert r["decided by"] == "3 complete runs an arm at this budget"

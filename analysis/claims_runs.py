@@ -24,12 +24,13 @@ def plateau_steps(run: pd.DataFrame, rise: float = 0.1) -> int:
 
 
 PLATEAU_WORDS = ("plateau: the longest span of steps over which the run's best evaluation so far rose by no more "
-                 "than 10% of the run's best return")
+                 "than 10% of the run's best return; Q bias: the run's mean q_bias, min Q minus the discounted "
+                 "Monte-Carlo return in return units, over its second half (claim 7's window)")
 
 
 def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path, profile: str = PROFILE) -> pd.DataFrame:
     """Per complete run of `profile`: final and best return, the step of the best, its plateau, the k
-    it ended at, the actor's layout, its products' backend (mkl or onednn, both float32) and the
+    it ended at, its Q bias over the second half, the actor's layout, its products' backend (mkl or onednn, both float32) and the
     commits it was trained at (config.json)."""
     rows = []
     for (algo, env, seed), run in df.groupby(["algo", "env", "seed"], sort=True):
@@ -41,12 +42,19 @@ def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path, profile: str 
                      "best return": f"{best['return_mean']:,.0f}", "at step": f"{int(best['step']) // 1000}k",
                      "plateau (steps)": f"{plateau_steps(run) // 1000}k",
                      "k at the end": "" if np.isnan(one["k_end"]) else f"{one['k_end']:.2g}",
+                     # a critic that diverged shows here by orders of magnitude, where the return alone does not say why
+                     "Q bias (second half)": bias_words(one["q_bias"]),
                      # runs from before the key existed built Appendix F's two nets
                      "actor": (meta.get("config") or {}).get("actor_trunk", "separate"),
                      # the products' backend the run started on and kept (MKL for runs from before the choice)
                      "products": (meta.get("matmul") or {}).get("backend", "mkl"),
                      "commit": run_commits(meta)})
     return pd.DataFrame(rows)
+
+
+def bias_words(q: float) -> str:
+    """A run's Q bias for the table: whole above 10 in size, two digits below, blank where not logged."""
+    return "" if np.isnan(q) else f"{q:,.0f}" if abs(q) >= 10 else f"{q:.2g}"
 
 
 def run_commits(meta: dict) -> str:

@@ -553,6 +553,19 @@ def test_the_per_run_table_names_each_runs_products_backend(tmp_path):
     assert table["products"].tolist() == ["onednn", "mkl"]
 
 
+def test_the_per_run_table_shows_a_diverged_critic_by_its_q_bias(tmp_path):
+    """Each run's Q bias over its second half (claim 7's window) is in its row, whole in size above
+    10, so a critic off by millions reads apart from one off by tens; blank where none was logged."""
+    write_run(tmp_path, "mave-lin", "HalfCheetah-v5", 0, STEPS, [100.0] * 10, profile="evidence",
+              q_bias=[0.0] * 5 + [-1e6, -2e6, -3e6, -4e6, -5e6])
+    write_run(tmp_path, "sac", "HalfCheetah-v5", 0, STEPS, [100.0] * 10, profile="evidence",
+              q_bias=[5.0] * 5 + [-2.0, -2.5, -3.0, -3.5, -4.0])
+    write_run(tmp_path, "td3", "HalfCheetah-v5", 0, STEPS, [100.0] * 10, profile="evidence")
+    done = claims.complete_runs(claims.load_runs(tmp_path, "evidence"))
+    table = claims_runs.run_table(done, claims.per_run(done), tmp_path)
+    assert table["Q bias (second half)"].tolist() == ["-3,000,000", "-3", ""]
+
+
 def test_each_arm_of_the_committed_records_ran_with_one_set_of_settings():
     """Runs of one arm (algorithm, task) differ in their seed only: every setting that all of them
     recorded in config.json has one value (a key added to the config later is absent from the

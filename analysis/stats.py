@@ -274,7 +274,7 @@ def mann_whitney_p(x: np.ndarray, y: np.ndarray) -> float:
 def too_few(*counts: int) -> str:
     """The reason an interval is left blank, or "" when every count is at least MIN_RUNS_INTERVAL."""
     low = min(counts) if counts else 0
-    return f"blank: {low} runs (< {MIN_RUNS_INTERVAL})" if low < MIN_RUNS_INTERVAL else ""
+    return f"blank: {low} {'run' if low == 1 else 'runs'} (< {MIN_RUNS_INTERVAL})" if low < MIN_RUNS_INTERVAL else ""
 
 
 def summary_table(finals: pd.DataFrame) -> pd.DataFrame:

@@ -943,3 +943,8 @@ def test_a_figures_title_counts_its_seeds():
                          "seed": [0, 1, 0, 1, 2]})
     assert figures.band_words(more, 5) == ("mean ± 1 sd over n = 2-3 seeds (no band where fewer than 2 reached "
                                            "a step); moving average over 5 evaluations per seed")
+
+
+def test_a_blank_interval_counts_its_runs_in_words():
+    assert stats.too_few(1, 4) == "blank: 1 run (< 5)" and stats.too_few(3, 7) == "blank: 3 runs (< 5)"
+    assert stats.too_few(5, 9) == ""

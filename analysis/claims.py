@@ -31,7 +31,7 @@ from .claims_registry import CLAIMS, GRID, MIN_RUNS_VERDICT, PROFILE, REPS
 from .claims_rows import budget_words, per_run, values
 from .claims_runs import PLATEAU_WORDS, arm_summary, commits_words, run_table
 from .load import complete_runs, load_runs, versions_words
-from .pages import markdown, put_marked, steps_words, update_marked, write_atomic
+from .pages import markdown, plural, put_marked, steps_words, update_marked, write_atomic
 from .report import exit_on_bad_input
 
 
@@ -90,7 +90,7 @@ def longest_words(profiles: dict[str, pd.DataFrame]) -> str:
     name = max(reach, key=reach.get)
     runs = profiles[name]
     return (f"the record's longest runs reach {steps_words(reach[name])} (profile `{name}`: {len(runs)} complete "
-            f"{'run' if len(runs) == 1 else 'runs'} on {', '.join(sorted(runs['env'].unique()))}; its rows say what they lack)")
+            f"{plural(len(runs), 'run')} on {', '.join(sorted(runs['env'].unique()))}; its rows say what they lack)")
 
 
 def answer_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dict, longest: str) -> str:
@@ -262,7 +262,7 @@ def readme_section(fams: dict[str, pd.DataFrame], table: pd.DataFrame, plan: dic
                     & ~table.index.isin([i for i, _ in longer])]
     words = [decided_words(r) for _, r in decided.iterrows()]
     other_word = "other " if longer else ""
-    lines.append(f"- {len(decided)} {other_word}secondary {'row' if len(decided) == 1 else 'rows'} decided "
+    lines.append(f"- {len(decided)} {other_word}secondary {plural(len(decided), 'row')} decided "
                  "(exploratory, uncorrected)" + (": " + "; ".join(words) if words else "") + ".")
     lines.append(README_END)
     return "\n".join(lines)

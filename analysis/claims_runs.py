@@ -43,7 +43,7 @@ def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path, profile: str 
                      "plateau (steps)": f"{plateau_steps(run) // 1000}k",
                      "k at the end": "" if np.isnan(one["k_end"]) else f"{one['k_end']:.2g}",
                      # a critic that diverged shows here by orders of magnitude, where the return alone does not say why
-                     "Q bias (second half)": bias_words(one["q_bias"]),
+                     "Q bias (second half)": q_bias_cell(one["q_bias"]),
                      # runs from before the key existed built Appendix F's two nets
                      "actor": (meta.get("config") or {}).get("actor_trunk", "separate"),
                      # the products' backend the run started on and kept (MKL for runs from before the choice)
@@ -52,7 +52,7 @@ def run_table(df: pd.DataFrame, runs: pd.DataFrame, results: Path, profile: str 
     return pd.DataFrame(rows)
 
 
-def bias_words(q: float) -> str:
+def q_bias_cell(q: float) -> str:
     """A run's Q bias for the table: whole above 10 in size, two digits below, blank where not logged."""
     return "" if np.isnan(q) else f"{q:,.0f}" if abs(q) >= 10 else f"{q:.2g}"
 

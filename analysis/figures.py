@@ -21,7 +21,7 @@ from matplotlib.ticker import FuncFormatter, MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from .pages import hours_words, steps_words  # noqa: E402
+from .pages import hours_words, plural, steps_words  # noqa: E402
 
 TASKS = ["Ant-v5", "HalfCheetah-v5", "Hopper-v5", "Walker2d-v5", "Humanoid-v5"]
 # both readings of k (docs/REPRODUCTION.md 1): k = t/T1 (mave-lin*) solid, the literal 1 - eta^t (mave*) dashed
@@ -257,7 +257,7 @@ def band_words(df: pd.DataFrame, smooth: int) -> str:
     seeds = df.groupby(["algo", "env"])["seed"].nunique()
     lo, hi = (seeds.min(), seeds.max()) if len(seeds) else (0, 0)
     n = f"{lo}" if lo == hi else f"{lo}-{hi}"
-    words = f"mean ± 1 sd over n = {n} {'seed' if hi == 1 else 'seeds'} (no band where fewer than 2 reached a step)"
+    words = f"mean ± 1 sd over n = {n} {plural(hi, 'seed')} (no band where fewer than 2 reached a step)"
     return words + (f"; moving average over {smooth} evaluations per seed" if smooth > 1 else "")
 
 

@@ -25,6 +25,11 @@ def steps_words(steps: float) -> str:
     return f"{steps / 1e6:g}M steps" if steps >= 1e6 else f"{steps / 1000:g}k steps"
 
 
+def plural(n: int, noun: str) -> str:
+    """`noun` as counted by `n`: "run" for 1, "runs" otherwise."""
+    return noun if n == 1 else noun + "s"
+
+
 def hours_words(hours: float) -> str:
     """Core-hours in two significant digits below 100 and whole above: "0.13", "6.6", "125"."""
     return f"{hours:.2g}" if hours < 100 else f"{hours:.0f}"

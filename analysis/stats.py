@@ -21,6 +21,8 @@ import numpy as np
 import pandas as pd
 from scipy.stats import t as student_t
 
+from .pages import plural
+
 BOOTSTRAP_REPS = 50_000
 MIN_RUNS_INTERVAL = 5  # fewer runs: an interval would be little more than the runs' own min and max
 REFERENCE_SCORES = Path(__file__).resolve().parent / "reference_scores.csv"
@@ -274,7 +276,7 @@ def mann_whitney_p(x: np.ndarray, y: np.ndarray) -> float:
 def too_few(*counts: int) -> str:
     """The reason an interval is left blank, or "" when every count is at least MIN_RUNS_INTERVAL."""
     low = min(counts) if counts else 0
-    return f"blank: {low} {'run' if low == 1 else 'runs'} (< {MIN_RUNS_INTERVAL})" if low < MIN_RUNS_INTERVAL else ""
+    return f"blank: {low} {plural(low, 'run')} (< {MIN_RUNS_INTERVAL})" if low < MIN_RUNS_INTERVAL else ""
 
 
 def summary_table(finals: pd.DataFrame) -> pd.DataFrame:
